@@ -2,7 +2,8 @@
 //! plate) and moves down at constant speed; the snapshot at degree p is taken when
 //! the plate is exactly at `bottom + (1 − p/100)·H0` (the last step before a target
 //! is shortened to land on it). The top-plate force is sampled into the pressure
-//! history, and the inertial number `I = γ̇ d √(ρ/P)` is computed per snapshot with
+//! history; the packing's pressure is its mean over the last 1 % strain before the
+//! snapshot ([`super::pressure::degree_pressure`]), and the inertial number `I = γ̇ d √(ρ/P)` is computed per snapshot with
 //! γ̇ = v / h (plate speed over the current gap), d the volume-equivalent mean
 //! diameter, ρ the (scaled) particle density and P the mean top pressure over the
 //! last quarter of the travel since the previous snapshot. I > 1e-3 is flagged:
@@ -106,7 +107,14 @@ pub fn calender(
         };
         run.inertial_number.push(inertial);
         run.bonds_broken.push(sys.bonds.broken());
-        run.packings.push(packing(sys, deg, box_z, bonds));
+        let mut pk = packing(sys, deg, box_z, bonds);
+        if let Some(p) = super::pressure::degree_pressure(
+            run.history.iter().map(|s| (s.strain, s.top_pressure_pa)),
+            deg,
+        ) {
+            pk.top_pressure_pa = p;
+        }
+        run.packings.push(pk);
     }
     run.steps = sys.steps - start;
     progress(DemProgress {

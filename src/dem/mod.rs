@@ -19,6 +19,7 @@
 //! - [`system`]: [`system::System`], one simulation and its `step()`.
 //! - [`settle`]: templates, insertion, settling.
 //! - [`calender`]: plate motion, snapshots, pressure history, inertial number.
+//! - [`pressure`]: the pressure at a degree (window mean, shared with the LIGGGHTS engine).
 //! - [`output`]: [`DemOutput`], [`DemInfo`], [`DemProgress`], packing snapshots.
 //! - [`vec3`]: vector and quaternion helpers.
 
@@ -32,6 +33,7 @@ pub mod neighbours;
 pub mod output;
 pub mod params;
 pub mod periodic;
+pub mod pressure;
 pub mod settle;
 pub mod system;
 pub mod timestep;

@@ -14,7 +14,7 @@
 use super::engines;
 use super::manifest::{hash_json, read_json, Manifest, MANIFEST};
 use super::run::{load_resolved, run, RunOptions};
-use super::rundir::RunDir;
+use super::rundir::{format_degree, RunDir};
 use super::Stage;
 use crate::case::{Case, DemEngine, FlowEngine};
 use crate::model::Packing;
@@ -101,82 +101,15 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
         ),
     };
 
-    // DEM: the other engine calenders the same settled bed.
-    let other_dem = match dem_engine {
-        DemEngine::Native => DemEngine::Liggghts,
-        DemEngine::Liggghts => DemEngine::Native,
-    };
-    let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
-    let dem_rd = RunDir::new(
-        run_dir
-            .crossval()
-            .join(format!("dem-{}", engines::dem_engine_name(other_dem))),
-    );
-    let dem_part = (|| -> Result<CrossvalTable> {
-        copy_file(&run_dir.resolved_case(), &dem_rd.resolved_case())?;
-        copy_file(&run_dir.plan(), &dem_rd.plan())?;
-        let settled: Packing = read_json(&run_dir.packing(first))?;
-        let inputs: BTreeMap<String, String> = [
-            ("settled".to_string(), hash_json(&settled)),
-            ("case".to_string(), hash_json(&case)),
-        ]
-        .into();
-        let current = Manifest::read(&dem_rd.dem()).is_some_and(|m| m.inputs == inputs);
-        if !current {
-            let _ = std::fs::remove_file(dem_rd.dem().join(MANIFEST));
-            let out = engines::calender_dem_from(
-                other_dem,
-                &case,
-                &settled,
-                &dem_rd.liggghts_dir(),
-                &dem_rd.logs(),
-                &mut |_, _| {},
-            )?;
-            super::run::write_dem_outputs(&dem_rd, &out)?;
-            let mut m = Manifest::new(
-                "dem",
-                "",
-                engines::dem_engine_name(other_dem),
-                &out.engine_version,
-                inputs,
-            );
-            m.notes = out.notes;
-            m.write(&dem_rd.dem())?;
+    // DEM: both engines calender the run's settled bed under the same model.
+    match dem_like_for_like(run_dir, &case, dem_engine, &tol, quiet) {
+        Ok((t, info)) => {
+            outcome.tables.push(("dem".into(), t));
+            outcome.skipped.extend(info);
         }
-        // Voxelise the other engine's packings (the DEM stage is skipped: its
-        // manifest is replaced by one with the run's own DEM inputs).
-        let opts = RunOptions {
-            dem: Some(other_dem),
-            stop_after: Some(Stage::Pore),
-            quiet,
-            ..RunOptions::default()
-        };
-        pore_only(&dem_rd, &case, other_dem, &opts)?;
-        let mut primary = CrossvalInputs::from_run_dir(&label(dem_engine, None), &run_dir.root)?;
-        let mut secondary = CrossvalInputs::from_run_dir(&label(other_dem, None), &dem_rd.root)?;
-        // Only DEM quantities belong to this part (flow is compared on the same voxels below).
-        for d in primary
-            .degrees
-            .iter_mut()
-            .chain(secondary.degrees.iter_mut())
-        {
-            d.permeability_m2.clear();
-            d.tortuosity_streamline.clear();
-        }
-        Ok(order(
-            primary,
-            secondary,
-            dem_engine == DemEngine::Native,
-            &tol,
-        ))
-    })();
-    match dem_part {
-        Ok(t) => outcome.tables.push(("dem".into(), t)),
-        Err(e) => outcome.skipped.push(format!(
-            "dem ({} vs {}): {e}",
-            engines::dem_engine_name(dem_engine),
-            engines::dem_engine_name(other_dem)
-        )),
+        Err(e) => outcome
+            .skipped
+            .push(format!("dem (native compat vs liggghts): {e}")),
     }
 
     // Flow: the other engine on the same pore voxels.
@@ -264,4 +197,155 @@ fn order(
     } else {
         compare(&secondary, &primary, tol)
     }
+}
+
+/// Engine label of the native side of the DEM comparison: the native engine
+/// under the model LIGGGHTS-PUBLIC runs (no binder bonds, `liggghts_compat` contacts).
+pub const NATIVE_COMPAT_LABEL: &str = "native(compat, no bonds)";
+
+/// The case both DEM engines calender in the crossval: the user's case with
+/// binder bonds off, `contact.liggghts_compat = true` (LIGGGHTS-PUBLIC 3.8 has no
+/// bond model and its `edinburgh` damping differs from eq. 5) and one time step for
+/// both (the case's `dem.timestep_s`, or when that is automatic the LIGGGHTS
+/// engine's, which the native compat contacts are stable at); plate speed, EEPA
+/// parameters and materials are the user's.
+pub fn like_for_like_case(case: &Case) -> Result<Case> {
+    let mut c = case.clone();
+    c.bonds.enabled = false;
+    c.contact.liggghts_compat = true;
+    if c.dem.timestep_s <= 0.0 {
+        c.dem.timestep_s = crate::engine::liggghts::LiggghtsParams::from_case(case)?.timestep_s;
+    }
+    Ok(c)
+}
+
+/// Calender `settled` with `engine` under `case` in the run directory `rd`
+/// (skipped when its manifest already records these inputs), then voxelise.
+fn calender_side(
+    rd: &RunDir,
+    case: &Case,
+    engine: DemEngine,
+    settled: &Packing,
+    plan: &Path,
+    quiet: bool,
+) -> Result<()> {
+    let text = crate::case::resolved::to_resolved_toml(case)?;
+    super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
+    copy_file(plan, &rd.plan())?;
+    let inputs: BTreeMap<String, String> = [
+        ("settled".to_string(), hash_json(settled)),
+        ("case".to_string(), hash_json(case)),
+    ]
+    .into();
+    let current = Manifest::read(&rd.dem()).is_some_and(|m| {
+        m.inputs == inputs || m.notes.iter().any(|n| n.contains(&hash_json(&inputs)))
+    });
+    if !current {
+        let _ = std::fs::remove_file(rd.dem().join(MANIFEST));
+        let out = engines::calender_dem_from(
+            engine,
+            case,
+            settled,
+            &rd.liggghts_dir(),
+            &rd.logs(),
+            &mut |_, _| {},
+        )?;
+        super::run::write_dem_outputs(rd, &out)?;
+        let mut m = Manifest::new(
+            "dem",
+            "",
+            engines::dem_engine_name(engine),
+            &out.engine_version,
+            inputs.clone(),
+        );
+        m.notes = out.notes;
+        m.notes.push(format!(
+            "crossval: calendered the settled bed of the main run (inputs {})",
+            hash_json(&inputs)
+        ));
+        m.write(&rd.dem())?;
+    }
+    let opts = RunOptions {
+        dem: Some(engine),
+        stop_after: Some(Stage::Pore),
+        quiet,
+        ..RunOptions::default()
+    };
+    pore_only(rd, case, engine, &opts)
+}
+
+/// The DEM table: the run's settled bed (its first-degree packing) calendered by
+/// the native engine and by LIGGGHTS under [`like_for_like_case`] (a LIGGGHTS run
+/// is its own LIGGGHTS side). Returns the table and info lines (the run's own
+/// DEM when it used another model: shown, never compared).
+fn dem_like_for_like(
+    run_dir: &RunDir,
+    case: &Case,
+    dem_engine: DemEngine,
+    tol: &Tolerances,
+    quiet: bool,
+) -> Result<(CrossvalTable, Vec<String>)> {
+    let ll = like_for_like_case(case)?;
+    let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
+    let settled: Packing = read_json(&run_dir.packing(first))?;
+    let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
+    calender_side(
+        &native_rd,
+        &ll,
+        DemEngine::Native,
+        &settled,
+        &run_dir.plan(),
+        quiet,
+    )?;
+    let lig_root = match dem_engine {
+        DemEngine::Liggghts => run_dir.root.clone(),
+        DemEngine::Native => {
+            let rd = RunDir::new(run_dir.crossval().join("dem-liggghts"));
+            calender_side(
+                &rd,
+                &ll,
+                DemEngine::Liggghts,
+                &settled,
+                &run_dir.plan(),
+                quiet,
+            )?;
+            rd.root
+        }
+    };
+    let native = dem_inputs_of(NATIVE_COMPAT_LABEL, &native_rd.root)?;
+    let liggghts = dem_inputs_of("liggghts", &lig_root)?;
+    let mut info = Vec::new();
+    if dem_engine == DemEngine::Native && (case.bonds.enabled || !case.contact.liggghts_compat) {
+        let own = dem_inputs_of("native", &run_dir.root)?;
+        let p: Vec<String> = own
+            .degrees
+            .iter()
+            .filter_map(|d| {
+                d.top_pressure_pa
+                    .map(|p| format!("{} %: {p:.4e} Pa", format_degree(d.degree_pct)))
+            })
+            .collect();
+        info.push(format!(
+            "dem: the run's own native DEM (bonds {}, {} contacts) is a different model from LIGGGHTS' and is shown only: top pressure {}",
+            if case.bonds.enabled { "on" } else { "off" },
+            if case.contact.liggghts_compat {
+                "liggghts_compat"
+            } else {
+                "seed"
+            },
+            p.join(", ")
+        ));
+    }
+    Ok((compare(&native, &liggghts, tol), info))
+}
+
+/// The DEM quantities of a run directory (porosity, top pressure, inclination).
+fn dem_inputs_of(label: &str, root: &Path) -> Result<CrossvalInputs> {
+    let mut x = CrossvalInputs::from_run_dir(label, root)?;
+    // Only DEM quantities belong to this part (flow is compared on the same voxels).
+    for d in x.degrees.iter_mut() {
+        d.permeability_m2.clear();
+        d.tortuosity_streamline.clear();
+    }
+    Ok(x)
 }

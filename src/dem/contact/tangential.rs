@@ -12,7 +12,11 @@
 //! LIGGGHTS flavour (`tangential_model_history.h`): the history is a displacement,
 //! `s ← s + v_t Δt`, projected onto the tangent plane (magnitude not kept);
 //! `F_t = −k_t s` with `k_t = 8 G* √(R* δ)` (no ξ); limit `μ |F_n|` with F_n the full
-//! normal force; damping `−γ_n v_t` (LIGGGHTS uses the normal `gamman`) when sticking.
+//! normal force; no tangential dashpot, because the LIGGGHTS engine's decks set
+//! `tangential_damping off` (LIGGGHTS would use the normal `gamman`, which is
+//! unstable at its 1e-10 s step: the rotational inertia makes the tangential
+//! effective mass 2/7 of m*). An earlier version applied `−γ_n v_t` here: that was
+//! not what the decks run and made the compat runs blow up at LIGGGHTS' step.
 
 use super::{ContactKinematics, ContactModel, PairForces, PairHistory, PairMaterial};
 use crate::dem::vec3::{add, axpy, cross, dot, norm, scale, tangential};
@@ -78,8 +82,6 @@ impl ContactModel for TangentialSpring {
                 } else {
                     f = [0.0; 3];
                 }
-            } else {
-                f = axpy(f, -out.gamma_n, vt);
             }
             h.shear = s;
             f

@@ -450,6 +450,21 @@ pub fn write_calender_from(p: &LiggghtsParams, settled: &Packing, dir: &Path) ->
             num(s.position_m[2])
         );
     }
+    // The packing's velocities (spins zero), as the native engine's `calender_from`
+    // starts from them: without this section LIGGGHTS would start the bed at rest.
+    data.push_str("\nVelocities\n\n");
+    for (i, s) in settled.spheres.iter().enumerate() {
+        // atom-ID vx vy vz wx wy wz (atom_style granular)
+        let v = s.velocity_m_s;
+        let _ = writeln!(
+            data,
+            "{} {} {} {} 0 0 0",
+            i + 1,
+            num(v[0]),
+            num(v[1]),
+            num(v[2])
+        );
+    }
     write(dir, "settled.data", &data)?;
     let mut c = base_context(p);
     let (cols, fmt) = dump_columns(p);

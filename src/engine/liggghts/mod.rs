@@ -275,6 +275,14 @@ fn collect(
             .filter(|(s, _, _)| *s > calender_start)
             .map(|(s, z, f)| (s as f64 * params.timestep_s, (z0 - z) / h0, z, f, f / l2))
             .collect();
+    // The pressure at a degree: the same window mean as the native engine's.
+    for pk in packings.iter_mut() {
+        if let Some(p) =
+            crate::dem::pressure::degree_pressure(history.iter().map(|h| (h.1, h.4)), pk.degree_pct)
+        {
+            pk.top_pressure_pa = p;
+        }
+    }
     let clump_volume_errors = params
         .sizes
         .iter()
