@@ -137,29 +137,45 @@ fn native_compat_matches_liggghts_without_adhesion() {
     assert!(n > 100);
 }
 
-/// Item 6b: the same settled sphere bed (native settles it, bonds off: LIGGGHTS-PUBLIC
-/// has no bonds) calendered by both engines in `liggghts_compat` mode: porosity between
-/// the plates within 0.01 at every degree, top pressure at 30 % within 10 % (mean over
-/// the last tenth of the travel, the instantaneous force of a small bed being noisy).
+/// Item 6b: the same settled sphere bed calendered by both engines under the same
+/// model (`workflow::crossval::like_for_like_case`: bonds off — LIGGGHTS-PUBLIC has
+/// none —, `liggghts_compat` contacts, LIGGGHTS' time step): porosity between the
+/// plates within 0.01 at every degree, top pressure at 30 % within 10 % (both the
+/// mean over the last 1 % strain, `dem::pressure::degree_pressure`).
+///
+/// The bed is the `sphere-10um` preset (137 spheres, 50 µm box), settled natively.
+/// A bed of 30 spheres is too small for this check: its pressure at a degree depends
+/// on round-off (a 1e-16 change of the time step moves it by up to ±15 % at 30 %,
+/// docs/dem.md), so two engines cannot agree on it closer than the engine agrees with
+/// itself. At 137 spheres that spread is ±1 % at 30 %. The plate moves at 2 m/s
+/// (speed_scale 200) to keep LIGGGHTS' 9e-11 s steps affordable: like for like,
+/// not quasi-static.
 #[test]
-#[ignore = "slow (~6 min under load: the compat dashpot needs 1e-10 s steps) and blocked: LIGGGHTS' in.calender_from deck stops with 'Invalid thermo keyword in variable formula'; run with --ignored"]
 fn same_settled_bed_calendered_by_both_engines() {
     let Some(_) = tools::require_or_skip("liggghts", "same_settled_bed_calendered_by_both_engines")
     else {
         return;
     };
-    let mut case = calsim::case::presets::preset_case("demo").unwrap();
-    case.bonds.enabled = false;
-    case.contact.liggghts_compat = true;
-    // Like for like, not quasi-static: 1 m/s keeps LIGGGHTS' 1e-10 s step affordable.
-    case.dem.speed_scale = 100.0;
-    let native = calsim::dem::DemParams::from_case(&case);
-    let settled = calsim::dem::run(&native, &mut |_| {})
+    let mut case = calsim::case::presets::preset_case("sphere-10um").unwrap();
+    // Settle with the case's own model (fast seed contacts); only the bed is kept.
+    let mut settle = calsim::dem::DemParams::from_case(&case);
+    settle.degrees_pct = vec![0.0];
+    let settled = calsim::dem::run(&settle, &mut |_| {})
         .unwrap()
         .packings
         .remove(0);
+    case.dem.speed_scale = 200.0;
+    // LIGGGHTS records the plate force every `output_every` steps: ~15 samples per 1 % strain.
+    case.dem.output_every = 200;
+    let case = calsim::workflow::crossval::like_for_like_case(&case).unwrap();
+    let native = calsim::dem::DemParams::from_case(&case);
     let nat = calsim::dem::calender_from(&native, &settled, &mut |_| {}).unwrap();
     let lp = LiggghtsParams::from_case(&case).unwrap();
+    assert_eq!(
+        Some(lp.timestep_s),
+        native.timestep_s,
+        "one time step for both"
+    );
     let dir = tempfile::tempdir().unwrap();
     let lig = calsim::engine::liggghts::calender_from(
         &lp,
@@ -177,31 +193,40 @@ fn same_settled_bed_calendered_by_both_engines() {
             .sum();
         1.0 - vs / (pk.box_m[0] * pk.box_m[1] * pk.bed_height_m())
     };
+    assert_eq!(nat.packings.len(), 4);
     assert_eq!(nat.packings.len(), lig.packings.len());
     for (a, b) in nat.packings.iter().zip(&lig.packings) {
         let (pa, pb) = (porosity(a), porosity(b));
         eprintln!(
-            "degree {}: porosity native {pa:.4} liggghts {pb:.4}; top z {:.4e} / {:.4e}",
-            a.degree_pct,
-            a.top_z_m - a.bottom_z_m,
-            b.top_z_m - b.bottom_z_m
+            "degree {}: porosity native {pa:.4} liggghts {pb:.4}; pressure {:.4e} / {:.4e} Pa",
+            a.degree_pct, a.top_pressure_pa, b.top_pressure_pa
         );
+        assert_eq!(a.degree_pct, b.degree_pct);
         assert!((pa - pb).abs() < 0.01, "degree {}", a.degree_pct);
     }
-    let tail_mean = |h: &[f64]| {
-        let t = &h[h.len() * 9 / 10..];
-        t.iter().sum::<f64>() / t.len() as f64
-    };
-    let pn = tail_mean(
-        &nat.pressure_history
+    // The packings' pressure is the shared window mean; recompute it from both histories.
+    let pn = calsim::dem::pressure::degree_pressure(
+        nat.pressure_history
             .iter()
-            .map(|s| s.top_pressure_pa)
-            .collect::<Vec<_>>(),
-    );
-    let pl = tail_mean(&lig.pressure_history.iter().map(|s| s.4).collect::<Vec<_>>());
+            .map(|s| (s.strain, s.top_pressure_pa)),
+        30.0,
+    )
+    .unwrap();
+    let pl = calsim::dem::pressure::degree_pressure(
+        lig.pressure_history.iter().map(|s| (s.1, s.4)),
+        30.0,
+    )
+    .unwrap();
+    assert_eq!(pn, nat.packings[3].top_pressure_pa);
+    assert_eq!(pl, lig.packings[3].top_pressure_pa);
     eprintln!(
-        "pressure near 30 %: native {pn:.4e} Pa, liggghts {pl:.4e} Pa, ratio {:.3}",
+        "pressure at 30 %: native {pn:.4e} Pa, liggghts {pl:.4e} Pa, ratio {:.4}",
         pn / pl
+    );
+    // A bed that carries no load would pass a ratio test trivially.
+    assert!(
+        pl > 1e8,
+        "LIGGGHTS pressure {pl} Pa: the bed carries no load"
     );
     assert!((pn / pl - 1.0).abs() < 0.10, "native {pn} vs LIGGGHTS {pl}");
 }
