@@ -1,0 +1,98 @@
+//! Native vs LIGGGHTS throughput on the same decks (issue 4, item 7): ignored by
+//! default (about two minutes of CPU), run by `scripts/bench-dem.sh`, which pins the
+//! native engine to one thread (`RAYON_NUM_THREADS=1`; LIGGGHTS runs serial), so the
+//! printed sphere-steps per second are per core.
+//!
+//! - sphere deck: the `sphere-10um` preset's bed (137 spheres, settled natively)
+//!   calendered to 30 % by both engines from the same packing, under the same model
+//!   and time step (`workflow::crossval::like_for_like_case`), plate at 2 m/s;
+//! - multi-sphere deck: the `ellipsoid-12um` preset (55 nine-sphere ellipsoids, 495
+//!   spheres) inserted, settled (at most 2e-5 s) and calendered to 10 % by each
+//!   engine, same model and time step (LIGGGHTS cannot read clumps back, so each
+//!   engine settles its own bed: the same deck, not the same packing).
+//!
+//! Sphere-steps = time steps × spheres (sub-spheres for clumps). LIGGGHTS' wall time
+//! includes its start-up and file output, the native one its snapshot output.
+
+use calsim::case::presets::preset_case;
+use calsim::engine::liggghts::{self, LiggghtsParams};
+use calsim::engine::tools;
+use calsim::workflow::crossval::like_for_like_case;
+
+fn report(deck: &str, native: (u64, usize, f64), lig: (u64, usize, f64)) -> f64 {
+    let rate = |(steps, n, wall): (u64, usize, f64)| steps as f64 * n as f64 / wall;
+    let (rn, rl) = (rate(native), rate(lig));
+    println!(
+        "{deck}: native {} steps x {} spheres in {:.1} s = {rn:.3e} sphere-steps/s; LIGGGHTS {} steps x {} spheres in {:.1} s = {rl:.3e} sphere-steps/s; ratio native/LIGGGHTS {:.2}",
+        native.0, native.1, native.2, lig.0, lig.1, lig.2, rn / rl
+    );
+    rn / rl
+}
+
+#[test]
+#[ignore = "benchmark: run scripts/bench-dem.sh"]
+fn native_vs_liggghts_throughput() {
+    let Some(_) = tools::require_or_skip("liggghts", "native_vs_liggghts_throughput") else {
+        return;
+    };
+    let threads = std::env::var("RAYON_NUM_THREADS").unwrap_or_else(|_| "all".into());
+    println!("native threads: {threads}; LIGGGHTS: serial");
+    let tmp = tempfile::tempdir().unwrap();
+
+    // Sphere deck: one settled bed, both engines calender it.
+    let mut case = preset_case("sphere-10um").unwrap();
+    let mut settle = calsim::dem::DemParams::from_case(&case);
+    settle.degrees_pct = vec![0.0];
+    let settled = calsim::dem::run(&settle, &mut |_| {})
+        .unwrap()
+        .packings
+        .remove(0);
+    case.dem.speed_scale = 200.0;
+    let case = like_for_like_case(&case).unwrap();
+    let np = calsim::dem::DemParams::from_case(&case);
+    let nat = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+    let lp = LiggghtsParams::from_case(&case).unwrap();
+    let lig = liggghts::calender_from(
+        &lp,
+        &settled,
+        &tmp.path().join("spheres"),
+        tmp.path(),
+        &mut |_, _| {},
+    )
+    .unwrap();
+    let n = settled.spheres.len();
+    println!(
+        "sphere deck: dt {:e} s both; pressure at 30 % native {:.4e} Pa, LIGGGHTS {:.4e} Pa",
+        nat.info.timestep_s, nat.packings[3].top_pressure_pa, lig.packings[3].top_pressure_pa
+    );
+    let r1 = report(
+        "sphere deck (sphere-10um bed to 30 %)",
+        (nat.info.steps, n, nat.info.wall_s),
+        (lig.steps, n, lig.wall_s),
+    );
+
+    // Multi-sphere deck: the same case run end to end by each engine.
+    let mut case = preset_case("ellipsoid-12um").unwrap();
+    case.calendering.degrees_pct = vec![0.0, 10.0];
+    case.dem.speed_scale = 200.0;
+    case.dem.max_settle_time_s = 2e-5;
+    let case = like_for_like_case(&case).unwrap();
+    let np = calsim::dem::DemParams::from_case(&case);
+    let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
+    let lp = LiggghtsParams::from_case(&case).unwrap();
+    let dir = tmp.path().join("clumps");
+    liggghts::prepare(&lp, &dir).unwrap();
+    let lig = liggghts::run(&lp, &dir, tmp.path(), &mut |_, _| {}).unwrap();
+    let atoms = nat.packings[0].spheres.len();
+    assert_eq!(atoms, lig.packings[0].spheres.len());
+    println!(
+        "multi-sphere deck: dt {:e} s native, {:e} s LIGGGHTS",
+        nat.info.timestep_s, lp.timestep_s
+    );
+    let r2 = report(
+        "multi-sphere deck (ellipsoid-12um, settle + 10 %)",
+        (nat.info.steps, atoms, nat.info.wall_s),
+        (lig.steps, atoms, lig.wall_s),
+    );
+    assert!(r1 > 0.0 && r2 > 0.0);
+}
