@@ -6,4 +6,4 @@
 set -e
 cd "$(dirname "$0")/.."
 RAYON_NUM_THREADS=1 cargo test --test dem_bench -- --ignored --nocapture --test-threads 1 2>&1 \
-  | grep -E "^(native threads|sphere deck|multi-sphere deck)|panicked|test result"
+  | grep -oE "(native threads|sphere deck|multi-sphere deck).*|panicked.*|test result.*"
