@@ -2,8 +2,17 @@
 //! and compare, and `calsim reproduce`: re-run an archive and compare.
 //!
 //! Cross-validation works in `RUNDIR/crossval/`, keeping the run itself untouched:
-//! - `dem-<other>/`: the other DEM engine calenders the run's settled bed (its
-//!   degree-0 packing), then the pore stage voxelises those packings;
+//! - `dem-native-compat/` and `dem-liggghts/`: both DEM engines calender the run's
+//!   settled bed (its degree-0 packing) under the same model,
+//!   [`like_for_like_case`] (bonds off, `liggghts_compat` contacts, one time step),
+//!   then the pore stage voxelises those packings. A LIGGGHTS run is its own
+//!   LIGGGHTS side. The run's own native DEM, when bonded or with seed contacts, is a
+//!   different model and only printed (a `not compared:` line). The pressure at a
+//!   degree is the same for both engines: the mean over the last 1 % strain before
+//!   the snapshot (`dem::pressure::degree_pressure`). A second native run with the
+//!   time step one ulp smaller measures how reproducible the bed's pressure is at all
+//!   (`dem-native-compat/dem/spread.json`, printed as a `not compared:` line): on a
+//!   30-sphere bed before jamming (~12 % strain) it is not, by ~100 % (docs/dem.md);
 //! - `flow-<other>/`: the run's own packings and pore voxels, solved with the
 //!   other flow engine.
 //!
@@ -314,7 +323,7 @@ fn dem_like_for_like(
     };
     let native = dem_inputs_of(NATIVE_COMPAT_LABEL, &native_rd.root)?;
     let liggghts = dem_inputs_of("liggghts", &lig_root)?;
-    let mut info = Vec::new();
+    let mut info = vec![self_spread(&native_rd, &ll, &settled, &native)?];
     if dem_engine == DemEngine::Native && (case.bonds.enabled || !case.contact.liggghts_compat) {
         let own = dem_inputs_of("native", &run_dir.root)?;
         let p: Vec<String> = own
@@ -348,4 +357,73 @@ fn dem_inputs_of(label: &str, root: &Path) -> Result<CrossvalInputs> {
         d.tortuosity_streamline.clear();
     }
     Ok(x)
+}
+
+/// What [`self_spread`] stores in `dem-native-compat/dem/spread.json`.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct Spread {
+    inputs: String,
+    time_step_s: f64,
+    /// (degree, pressure of the run one ulp below the time step).
+    pressure_pa: Vec<(f64, f64)>,
+}
+
+/// The native engine against itself: the same bed calendered again with the time
+/// step one ulp smaller. The relative pressure difference per degree is the bed's own
+/// chaotic sensitivity (docs/dem.md); an engine difference below it is not
+/// resolvable on this bed. Cached in `spread.json` next to the native packings.
+fn self_spread(
+    rd: &RunDir,
+    case: &Case,
+    settled: &Packing,
+    native: &CrossvalInputs,
+) -> Result<String> {
+    let mut params = crate::dem::DemParams::from_case(case);
+    let dt = params
+        .timestep_s
+        .ok_or_else(|| Error::stage("crossval", "like-for-like case without a time step"))?;
+    let nudged = f64::from_bits(dt.to_bits() - 1);
+    let key = hash_json(&(settled, case, nudged));
+    let path = rd.dem().join("spread.json");
+    let spread = match read_json::<Spread>(&path) {
+        Ok(s) if s.inputs == key => s,
+        _ => {
+            params.timestep_s = Some(nudged);
+            let out = crate::dem::calender_from(&params, settled, &mut |_| {})?;
+            let s = Spread {
+                inputs: key,
+                time_step_s: nudged,
+                pressure_pa: out
+                    .packings
+                    .iter()
+                    .map(|p| (p.degree_pct, p.top_pressure_pa))
+                    .collect(),
+            };
+            super::manifest::write_json_atomic(&path, &s)?;
+            s
+        }
+    };
+    let parts: Vec<String> = spread
+        .pressure_pa
+        .iter()
+        .filter_map(|(deg, p2)| {
+            let p1 = native
+                .degrees
+                .iter()
+                .find(|d| d.degree_pct == *deg)?
+                .top_pressure_pa?;
+            (p1 != 0.0).then(|| {
+                format!(
+                    "{} %: {p2:.4e} Pa ({:.1} %)",
+                    format_degree(*deg),
+                    (p2 - p1).abs() / p1.abs() * 100.0
+                )
+            })
+        })
+        .collect();
+    Ok(format!(
+        "dem: native against itself with the time step one ulp smaller ({:e} s), pressure {}: a native/LIGGGHTS difference below this is the bed's chaotic sensitivity, not an engine difference (a small bed; see docs/dem.md)",
+        spread.time_step_s,
+        parts.join(", ")
+    ))
 }
