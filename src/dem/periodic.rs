@@ -24,14 +24,22 @@ impl PeriodicBox {
     pub fn separation(&self, a: V3, b: V3) -> V3 {
         let l = self.side;
         let mut d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        d[0] -= l * (d[0] / l).round();
-        d[1] -= l * (d[1] / l).round();
+        // Fast path (same result): well inside half a box the image shift is 0.
+        for c in d.iter_mut().take(2) {
+            if c.abs() >= 0.49 * l {
+                *c -= l * (*c / l).round();
+            }
+        }
         d
     }
 }
 
 #[inline]
 fn wrap1(x: f64, l: f64) -> f64 {
+    // Fast path (same result as rem_euclid): already inside the box.
+    if (0.0..l).contains(&x) {
+        return x;
+    }
     let w = x.rem_euclid(l);
     // rem_euclid can return l itself for tiny negative x.
     if w >= l {

@@ -168,7 +168,8 @@ impl System {
             self.neighbours
                 .rebuild(&b.apos, &b.arad, &b.abody, &self.pbox);
         }
-        let par = b.n_atoms() >= self.parallel_min_atoms;
+        // A one-thread pool only adds hand-off latency (results are identical either way).
+        let par = b.n_atoms() >= self.parallel_min_atoms && rayon::current_num_threads() > 1;
         let pbox = self.pbox;
         let dt = self.dt;
         let pm = self.pair_material;

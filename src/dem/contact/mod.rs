@@ -28,6 +28,22 @@ pub use tangential::TangentialSpring;
 use super::params::{ContactParams, Material};
 use super::vec3::V3;
 
+/// `x^n` with the exponents the EEPA units use in practice done without `powf`
+/// (n = 1.5 → x·√x, 1 → x, 0.5 → √x): `powf` was ~45 % of a calendering step's time.
+/// Equal to `powf` within one ulp.
+#[inline]
+pub fn pow_n(x: f64, n: f64) -> f64 {
+    if n == 1.5 {
+        x * x.sqrt()
+    } else if n == 1.0 {
+        x
+    } else if n == 0.5 {
+        x.sqrt()
+    } else {
+        x.powf(n)
+    }
+}
+
 /// Effective properties of one kind of contact (particle–particle, particle–plate).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairMaterial {
@@ -50,6 +66,10 @@ pub struct PairMaterial {
     pub tangential_multiplier: f64,
     /// LIGGGHTS 3.8 flavour instead of the seed's equations.
     pub compat: bool,
+    /// λ = (1 − k1/k2)^(1/n) of the compat `fixKc off` branch (a constant of the pair).
+    pub plastic_lambda: f64,
+    /// [`PairMaterial::damping_factor`], computed once.
+    pub damping: f64,
 }
 
 impl PairMaterial {
@@ -72,6 +92,8 @@ impl PairMaterial {
             kadh_over_k1: c.adhesion_stiffness_ratio,
             tangential_multiplier: c.tangential_multiplier,
             compat,
+            plastic_lambda: c.plasticity_ratio.powf(1.0 / c.exponent),
+            damping: Self::damping_of(c.restitution.ln()),
         }
     }
 
@@ -84,10 +106,14 @@ impl PairMaterial {
     /// The factor `sqrt(4 / (1 + (π/ln e)²))` of eq. 5 and 9, so that β = factor·√(m*·k).
     #[inline]
     pub fn damping_factor(&self) -> f64 {
-        if self.ln_e == 0.0 {
+        self.damping
+    }
+
+    fn damping_of(ln_e: f64) -> f64 {
+        if ln_e == 0.0 {
             return 0.0;
         }
-        let r = std::f64::consts::PI / self.ln_e;
+        let r = std::f64::consts::PI / ln_e;
         (4.0 / (1.0 + r * r)).sqrt()
     }
 }

@@ -28,7 +28,7 @@
 //! which over-damps by √(k1 / (n k1 δⁿ⁻¹)) ≈ 70× at δ ≈ 10 nm; `F = −γ_n v_n + F_c + f0`,
 //! clipped at 0 when negative and there is no adhesion (`limitForce`).
 
-use super::{ContactKinematics, ContactModel, PairForces, PairHistory, PairMaterial};
+use super::{pow_n, ContactKinematics, ContactModel, PairForces, PairHistory, PairMaterial};
 use crate::dem::vec3::scale;
 
 /// The EEPA normal unit.
@@ -42,8 +42,12 @@ impl EepaNormal {
     pub fn hysteretic(m: &PairMaterial, r_eff: f64, delta: f64, dp_n: &mut f64) -> (f64, f64) {
         let k1 = m.k1(r_eff);
         let k2 = k1 * m.k2_over_k1;
-        let dn = delta.powf(m.exponent);
-        let adh = m.kadh_over_k1 * k1 * delta.powf(m.adhesion_exponent);
+        let dn = pow_n(delta, m.exponent);
+        let adh = if m.kadh_over_k1 == 0.0 {
+            0.0
+        } else {
+            m.kadh_over_k1 * k1 * pow_n(delta, m.adhesion_exponent)
+        };
         let trial = k2 * (dn - *dp_n);
         let f = if trial >= k1 * dn {
             *dp_n = dn * (1.0 - k1 / k2);
@@ -76,20 +80,24 @@ impl ContactModel for EepaNormal {
         let fac = m.damping_factor();
         let (f_hys, f_adh, gamma_n, fn_total) = if !m.compat {
             let (f_hys, f_adh) = Self::hysteretic(m, k.r_eff, delta, &mut h.plastic);
-            let k_lin = m.exponent * k1 * delta.powf(m.exponent - 1.0);
+            let k_lin = m.exponent * k1 * pow_n(delta, m.exponent - 1.0);
             let beta = fac * (k.m_eff * k_lin).sqrt();
             (f_hys, f_adh, beta, f_hys - beta * vn)
         } else {
             let k2 = k1 * m.k2_over_k1;
             let k_adh = m.kadh_over_k1 * k1;
-            let dn = delta.powf(m.exponent);
-            let dc = delta.powf(m.adhesion_exponent);
+            let dn = pow_n(delta, m.exponent);
+            let dc = if k_adh == 0.0 {
+                0.0
+            } else {
+                pow_n(delta, m.adhesion_exponent)
+            };
             let f_c = if k_adh > 0.0 {
                 // `fixKc on` (constant k_adh), as LIGGGHTS writes it.
                 if delta > h.plastic {
                     h.plastic = delta;
                 }
-                let dmax_e = h.plastic.powf(m.exponent);
+                let dmax_e = pow_n(h.plastic, m.exponent);
                 let f_tmp = k2 * (dn - dmax_e) + k1 * dmax_e;
                 if f_tmp >= k1 * dn {
                     k1 * dn
@@ -104,14 +112,14 @@ impl ContactModel for EepaNormal {
                 // largest λδ with λ = (1 − k1/k2)^(1/n); when the overlap grows again
                 // from the zero-force region the plastic overlap restarts at the
                 // previous overlap (LIGGGHTS' `count_flag = 1` recalculation).
-                let lambda = (1.0 - k1 / k2).powf(1.0 / m.exponent);
+                let lambda = m.plastic_lambda;
                 let dp = lambda * delta;
                 if dp > h.plastic {
                     h.plastic = dp;
                 }
                 let mut restarted = false;
                 let f = loop {
-                    let f_tmp = k2 * (dn - h.plastic.powf(m.exponent));
+                    let f_tmp = k2 * (dn - pow_n(h.plastic, m.exponent));
                     if f_tmp >= k1 * dn {
                         break k1 * dn;
                     }
