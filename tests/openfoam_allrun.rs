@@ -58,6 +58,7 @@ fn allrun_by_hand_gives_the_same_permeability() {
         density_kg_m3: opts.density_kg_m3,
         reynolds: opts.reynolds,
         max_iterations: 20_000,
+        u_relaxation: 0.9,
         residual: 1e-6,
         ranks: 1,
         binary: false,

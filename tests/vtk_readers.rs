@@ -257,3 +257,163 @@ fn vtk_python_readers_load_every_file() {
     assert_eq!(flow["cells"], 512);
     assert_eq!(j["plates-20.vtp"]["cells"], 2);
 }
+
+/// A solved native field along x through six overlapping spheres in a 16³ periodic
+/// box (a real, divergence-free field: the collect fixture's fields are hand-made),
+/// and its streamlines written as `.vtp`.
+fn fixture_streamlines(dir: &Path) -> (FlowField, PathBuf, usize) {
+    use calsim::metrics::transport::{transport_direction, TransportOptions};
+    use calsim::model::{Axis, VoxelGrid};
+    let n = 16usize;
+    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
+    let spheres = [
+        ([4.0, 4.0, 4.0], 3.5),
+        ([11.0, 6.0, 3.0], 3.0),
+        ([7.0, 12.0, 8.0], 4.0),
+        ([13.0, 13.0, 12.0], 3.0),
+        ([3.0, 9.0, 13.0], 3.5),
+        ([10.0, 3.0, 10.0], 3.0),
+    ];
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let p = [i, j, k].map(|q| q as f64 + 0.5);
+                let idx = g.index(i, j, k);
+                g.solid[idx] = spheres.iter().any(|(c, r)| {
+                    (0..3)
+                        .map(|b| {
+                            let d = (p[b] - c[b]).abs();
+                            d.min(n as f64 - d).powi(2)
+                        })
+                        .sum::<f64>()
+                        <= r * r
+                });
+            }
+        }
+    }
+    let solver = calsim::flow::NativeStokes::default();
+    let (_, field) =
+        transport_direction(&g, Axis::X, &TransportOptions::default(), &solver, None).unwrap();
+    let f = field.unwrap();
+    let path = dir.join("streamlines-0-x.vtp");
+    let n = calsim::io::vtk::write_field_streamlines(&f, 200, &path).unwrap();
+    (f, path, n)
+}
+
+#[test]
+fn streamlines_vtp_reads_back_with_vtkio() {
+    use calsim::metrics::tracer::{streamline_tortuosity, trace_streamlines, TracerParams};
+    let t = tempfile::tempdir().unwrap();
+    let (f, path, n) = fixture_streamlines(t.path());
+    assert!(n > 100 && n <= 200, "{n} lines");
+    let v = vtkio::Vtk::import(&path).unwrap();
+    let DataSet::PolyData { pieces, .. } = v.data else {
+        panic!("not poly data")
+    };
+    let Piece::Inline(piece) = &pieces[0] else {
+        panic!("not inline")
+    };
+    assert_eq!(piece.num_lines(), n);
+    assert_eq!(names(&piece.data.point), ["speed_m_s"]);
+    assert_eq!(
+        names(&piece.data.cell),
+        ["length_m", "tortuosity", "weight", "stalled"]
+    );
+    let lines = trace_streamlines(&f, &TracerParams::default(), 200);
+    assert_eq!(piece.num_points(), lines.iter().map(|l| l.points_m.len()).sum::<usize>());
+    // Each line's length is the arc length of its points.
+    let stalled = lines.iter().filter(|l| l.stalled).count();
+    eprintln!("{n} lines, {stalled} stalled");
+    assert!(stalled * 10 < n, "{stalled} of {n} lines stalled");
+    for l in lines.iter().filter(|l| !l.stalled) {
+        let arc: f64 = l
+            .points_m
+            .windows(2)
+            .map(|w| (0..3).map(|b| (w[1][b] - w[0][b]).powi(2)).sum::<f64>().sqrt())
+            .sum();
+        assert!((arc / l.length_m - 1.0).abs() < 1e-9, "{arc} vs {}", l.length_m);
+    }
+    // The lines are a flux-weighted sample: their plain mean tortuosity estimates
+    // the flux-weighted mean over all seeds.
+    let arrived: Vec<f64> = lines.iter().filter(|l| !l.stalled).map(|l| l.tortuosity).collect();
+    let sample = arrived.iter().sum::<f64>() / arrived.len() as f64;
+    let all = streamline_tortuosity(&f, &TracerParams::default()).mean;
+    assert!((sample / all - 1.0).abs() < 0.01, "sample {sample} vs all seeds {all}");
+    assert_eq!(f64s(&piece.data.cell, "tortuosity")[0], lines[0].tortuosity);
+    let speed = f64s(&piece.data.point, "speed_m_s");
+    assert!(speed.iter().all(|s| s.is_finite() && *s >= 0.0));
+    assert!(speed.iter().any(|s| *s > 0.0));
+}
+
+const PY_STREAMLINES: &str = r#"
+import json, sys
+import vtk
+r = vtk.vtkXMLPolyDataReader()
+r.SetFileName(sys.argv[1])
+r.Update()
+o = r.GetOutput()
+lengths = []
+for c in range(o.GetNumberOfCells()):
+    ids = o.GetCell(c).GetPointIds()
+    s = 0.0
+    for q in range(1, ids.GetNumberOfIds()):
+        a, b = o.GetPoint(ids.GetId(q - 1)), o.GetPoint(ids.GetId(q))
+        s += sum((a[i] - b[i]) ** 2 for i in range(3)) ** 0.5
+    lengths.append(s)
+cd, pd = o.GetCellData(), o.GetPointData()
+print(json.dumps({
+    "lines": o.GetNumberOfLines(),
+    "points": o.GetNumberOfPoints(),
+    "point_arrays": [pd.GetArrayName(i) for i in range(pd.GetNumberOfArrays())],
+    "cell_arrays": [cd.GetArrayName(i) for i in range(cd.GetNumberOfArrays())],
+    "vtk_lengths": lengths,
+    "length_m": [cd.GetArray("length_m").GetValue(i) for i in range(o.GetNumberOfCells())],
+}))
+"#;
+
+#[test]
+fn streamlines_vtp_reads_back_with_python_vtk() {
+    let test = "streamlines_vtp_reads_back_with_python_vtk";
+    let Some(py) =
+        calsim::engine::tools::pybamm_python().or_else(|| calsim::engine::tools::which("python3"))
+    else {
+        if calsim::engine::tools::external_required() {
+            panic!("{test}: no python found (CALSIM_REQUIRE_EXTERNAL=1)");
+        }
+        eprintln!("skipping {test}: no python found");
+        return;
+    };
+    let has_vtk = std::process::Command::new(&py)
+        .args(["-c", "import vtk"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_vtk {
+        if calsim::engine::tools::external_required() {
+            panic!("{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1)", py.display());
+        }
+        eprintln!("skipping {test}: `{} -c 'import vtk'` fails", py.display());
+        return;
+    }
+    let t = tempfile::tempdir().unwrap();
+    let (_, path, n) = fixture_streamlines(t.path());
+    let o = std::process::Command::new(&py)
+        .args(["-c", PY_STREAMLINES])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "python failed: {}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["lines"], n);
+    assert_eq!(j["point_arrays"], serde_json::json!(["speed_m_s"]));
+    assert_eq!(
+        j["cell_arrays"],
+        serde_json::json!(["length_m", "tortuosity", "weight", "stalled"])
+    );
+    // VTK's own reading of the points gives each line the length calsim wrote.
+    let (a, b) = (j["vtk_lengths"].as_array().unwrap(), j["length_m"].as_array().unwrap());
+    assert_eq!(a.len(), n);
+    for (x, y) in a.iter().zip(b) {
+        let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-9 * y, "{x} vs {y}");
+    }
+}

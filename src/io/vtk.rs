@@ -9,14 +9,17 @@
 //! - [`write_mask_vti`]: a voxel mask (solid = 1) as `.vti` cell data.
 //! - [`write_flow_vti`]: a [`FlowField`] as `.vti` cell data: `fluid`, `pressure_pa`
 //!   and the cell-centred `velocity_m_s` (mean of the two MAC faces per axis).
-//! - [`write_streamlines_vtp`]: streamlines as `.vtp` poly-lines with a per-line
-//!   `weight` (the seed's face flux) and `length_m`.
+//! - [`write_streamlines_vtp`]: traced streamlines ([`Streamline`]) as `.vtp`
+//!   poly-lines with point data `speed_m_s` and per-line `length_m`, `tortuosity`,
+//!   `weight`, `stalled`; [`write_field_streamlines`] traces a flux-weighted subset
+//!   of a field's streamlines and writes them in one call.
 //! - [`write_pvd`]: a `.pvd` collection whose time value is the calendering degree.
 //!
 //! VTK image data is x fastest, the same order as [`crate::model::VoxelGrid`].
 //! `vtkio` stores origin and spacing as f32 (7 significant digits: enough for
 //! voxel sizes of micrometres in boxes of millimetres).
 
+use crate::metrics::tracer::{trace_streamlines, Streamline, TracerParams};
 use crate::model::{FlowField, Packing};
 use crate::{Error, Result};
 use std::fmt::Write as _;
@@ -222,35 +225,35 @@ pub fn write_flow_vti(field: &FlowField, path: &Path) -> Result<()> {
     export(vtk_file(&title, data), path)
 }
 
-/// Streamlines (each a list of lab-frame points) as `.vtp` poly-lines, with
-/// cell data `weight` (one per line, e.g. the seed face's flux) and `length_m`
-/// (the poly-line's arc length).
-pub fn write_streamlines_vtp(lines: &[Vec<[f64; 3]>], weights: &[f64], path: &Path) -> Result<()> {
-    if weights.len() != lines.len() {
-        return Err(Error::input(
-            path,
-            format!("{} streamlines but {} weights", lines.len(), weights.len()),
-        ));
-    }
+/// Streamlines as `.vtp` poly-lines: point data `speed_m_s` (velocity magnitude),
+/// cell data (one value per line) `length_m`, `tortuosity` (length over the porous
+/// length, NaN for a stalled line), `weight` (the seed face's velocity) and
+/// `stalled` (1 when the particle stopped before crossing the porous region).
+/// Points are in the flow field's frame, the same as [`write_flow_vti`]'s.
+pub fn write_streamlines_vtp(lines: &[Streamline], path: &Path) -> Result<()> {
     let mut points = Vec::new();
+    let mut speed = Vec::new();
     let mut connectivity = Vec::new();
     let mut offsets = Vec::with_capacity(lines.len());
-    let mut lengths = Vec::with_capacity(lines.len());
     let mut n = 0u64;
     for line in lines {
-        let mut len = 0.0;
-        for (i, p) in line.iter().enumerate() {
+        if line.speed_m_s.len() != line.points_m.len() {
+            return Err(Error::input(
+                path,
+                format!(
+                    "a streamline has {} points but {} speeds",
+                    line.points_m.len(),
+                    line.speed_m_s.len()
+                ),
+            ));
+        }
+        for (p, v) in line.points_m.iter().zip(&line.speed_m_s) {
             points.extend_from_slice(p);
+            speed.push(*v);
             connectivity.push(n);
             n += 1;
-            if i > 0 {
-                let q = line[i - 1];
-                len +=
-                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
-            }
         }
         offsets.push(n);
-        lengths.push(len);
     }
     let piece = PolyDataPiece {
         points: points.into(),
@@ -259,15 +262,32 @@ pub fn write_streamlines_vtp(lines: &[Vec<[f64; 3]>], weights: &[f64], path: &Pa
             offsets,
         }),
         data: Attributes {
-            point: vec![],
+            point: vec![Attribute::scalars("speed_m_s", 1).with_data(speed)],
             cell: vec![
-                Attribute::scalars("weight", 1).with_data(weights.to_vec()),
-                Attribute::scalars("length_m", 1).with_data(lengths),
+                Attribute::scalars("length_m", 1)
+                    .with_data(lines.iter().map(|l| l.length_m).collect::<Vec<_>>()),
+                Attribute::scalars("tortuosity", 1)
+                    .with_data(lines.iter().map(|l| l.tortuosity).collect::<Vec<_>>()),
+                Attribute::scalars("weight", 1)
+                    .with_data(lines.iter().map(|l| l.weight).collect::<Vec<_>>()),
+                Attribute::scalars("stalled", 1)
+                    .with_data(lines.iter().map(|l| u8::from(l.stalled)).collect::<Vec<_>>()),
             ],
         },
         ..PolyDataPiece::default()
     };
     export(vtk_file("calsim streamlines", DataSet::inline(piece)), path)
+}
+
+/// Trace at most `max_lines` flux-weighted streamlines of `field`
+/// ([`crate::metrics::tracer::trace_streamlines`], default tracer settings) and write
+/// them with [`write_streamlines_vtp`]; returns the number of lines written.
+/// This is the one call a caller with a solved field needs (e.g. 200 lines per
+/// direction next to `flow-<deg>-<dir>.vti`).
+pub fn write_field_streamlines(field: &FlowField, max_lines: usize, path: &Path) -> Result<usize> {
+    let lines = trace_streamlines(field, &TracerParams::default(), max_lines);
+    write_streamlines_vtp(&lines, path)?;
+    Ok(lines.len())
 }
 
 /// One data set of a `.pvd` collection.
@@ -330,11 +350,19 @@ mod tests {
     fn streamlines_round_trip_through_vtkio() {
         let t = tempfile::tempdir().unwrap();
         let p = t.path().join("s.vtp");
+        let line = |pts: Vec<[f64; 3]>, tau: f64| Streamline {
+            speed_m_s: vec![2.0; pts.len()],
+            points_m: pts,
+            weight: 0.5,
+            length_m: 5.0,
+            tortuosity: tau,
+            stalled: tau.is_nan(),
+        };
         let lines = vec![
-            vec![[0.0, 0.0, 0.0], [3.0, 4.0, 0.0]],
-            vec![[0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0]],
+            line(vec![[0.0, 0.0, 0.0], [3.0, 4.0, 0.0]], 1.25),
+            line(vec![[0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0]], f64::NAN),
         ];
-        write_streamlines_vtp(&lines, &[0.25, 0.75], &p).unwrap();
+        write_streamlines_vtp(&lines, &p).unwrap();
         let v = Vtk::import(&p).unwrap();
         let DataSet::PolyData { pieces, .. } = v.data else {
             panic!()
@@ -344,11 +372,19 @@ mod tests {
         };
         assert_eq!(piece.num_points(), 5);
         assert_eq!(piece.num_lines(), 2);
-        let Attribute::DataArray(len) = &piece.data.cell[1] else {
+        let Attribute::DataArray(tau) = &piece.data.cell[1] else {
             panic!()
         };
-        assert_eq!(len.data.clone().cast_into::<f64>().unwrap(), vec![5.0, 2.0]);
-        assert!(write_streamlines_vtp(&lines, &[1.0], &p).is_err());
+        let tau = tau.data.clone().cast_into::<f64>().unwrap();
+        assert_eq!(tau[0], 1.25);
+        assert!(tau[1].is_nan());
+        let Attribute::DataArray(speed) = &piece.data.point[0] else {
+            panic!()
+        };
+        assert_eq!(speed.name, "speed_m_s");
+        let mut bad = lines.clone();
+        bad[0].speed_m_s.pop();
+        assert_eq!(write_streamlines_vtp(&bad, &p).unwrap_err().exit_code(), 2);
     }
 
     #[test]

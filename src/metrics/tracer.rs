@@ -19,6 +19,10 @@
 //! non-periodic side or exceeds [`TracerParams::max_cell_visits`] has stalled;
 //! stalled seeds are excluded from the mean and counted in
 //! [`TracerInfo::stalled_fraction`].
+//!
+//! [`trace_streamlines`] returns the traced paths themselves (points, speed,
+//! length, tortuosity) for a flux-weighted subset of the same seeds, for
+//! visualisation (`crate::io::vtk::write_streamlines_vtp`).
 
 use super::hydraulic::porous_layers;
 use crate::model::FlowField;
@@ -65,8 +69,33 @@ struct Seed {
     weight: f64,
 }
 
-/// Flux-weighted streamline tortuosity of `field` along its flow direction.
-pub fn streamline_tortuosity(field: &FlowField, params: &TracerParams) -> TracerInfo {
+/// One traced streamline, in the field's frame (metres from the low corner of the
+/// solve grid, reservoirs included; coordinates are unwrapped across periodic
+/// boundaries, so a line that crossed a periodic side continues outside the box).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Streamline {
+    /// Points along the exact (Pollock) trajectory: the seed, then
+    /// [`TracerParams::samples_per_cell`] points per cell crossed.
+    pub points_m: Vec<[f64; 3]>,
+    /// Velocity magnitude (m/s) of the MAC interpolation at each point.
+    pub speed_m_s: Vec<f64>,
+    /// Flux of the seed's face (m/s); the subset is drawn flux-weighted, so this is
+    /// informational.
+    pub weight: f64,
+    /// Arc length (m).
+    pub length_m: f64,
+    /// Arc length over the porous length L_0 (seed eq. 21 for this one line); NaN
+    /// when the line stalled.
+    pub tortuosity: f64,
+    /// True when the particle stalled before travelling L_0 (the path so far is kept).
+    pub stalled: bool,
+}
+
+/// The seeds of [`streamline_tortuosity`] and the tracer that follows them.
+fn seeds_and_tracer<'a>(
+    field: &'a FlowField,
+    params: &TracerParams,
+) -> Option<(Vec<Seed>, Tracer<'a>, usize)> {
     let a = field.direction.index();
     let layers = porous_layers(field);
     let (b, c) = ((a + 1) % 3, (a + 2) % 3);
@@ -90,12 +119,7 @@ pub fn streamline_tortuosity(field: &FlowField, params: &TracerParams) -> Tracer
         }
     }
     if faces.is_empty() || porous_len == 0 {
-        return TracerInfo {
-            mean: f64::NAN,
-            std: f64::NAN,
-            seeds: 0,
-            stalled_fraction: 1.0,
-        };
+        return None;
     }
     let m = ((params.min_seeds.max(1) as f64 / faces.len() as f64)
         .sqrt()
@@ -123,6 +147,74 @@ pub fn streamline_tortuosity(field: &FlowField, params: &TracerParams) -> Tracer
         target_face: start + porous_len,
         samples: params.samples_per_cell.max(1),
         max_visits,
+    };
+    Some((seeds, tracer, porous_len))
+}
+
+/// The traced paths of at most `max_lines` seeds of [`streamline_tortuosity`],
+/// drawn flux-weighted: seed `i` is taken where the cumulative seed flux first
+/// passes `(j + ½)/max_lines` of the total, j = 0, 1, … (systematic sampling, so
+/// fast channels get proportionally more lines, as in the flux-weighted mean).
+/// Deterministic; empty when nothing flows into the porous region.
+pub fn trace_streamlines(
+    field: &FlowField,
+    params: &TracerParams,
+    max_lines: usize,
+) -> Vec<Streamline> {
+    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params) else {
+        return Vec::new();
+    };
+    if max_lines == 0 {
+        return Vec::new();
+    }
+    let total: f64 = seeds.iter().map(|s| s.weight).sum();
+    let mut chosen = Vec::with_capacity(max_lines.min(seeds.len()));
+    let mut cum = 0.0;
+    let mut j = 0usize;
+    for (i, seed) in seeds.iter().enumerate() {
+        cum += seed.weight;
+        let mut take = false;
+        while j < max_lines && cum >= (j as f64 + 0.5) / max_lines as f64 * total {
+            take = true;
+            j += 1;
+        }
+        if take {
+            chosen.push(i);
+        }
+    }
+    let h = field.voxel_size_m;
+    let l0 = porous_len as f64;
+    chosen
+        .par_iter()
+        .map(|&i| {
+            let seed = &seeds[i];
+            let mut path = Path::default();
+            let len = tracer.trace_path(seed, Some(&mut path));
+            let (length, stalled) = match len {
+                Some(l) => (l, false),
+                None => (path.length, true),
+            };
+            Streamline {
+                points_m: path.points.iter().map(|p| p.map(|q| q * h)).collect(),
+                speed_m_s: path.speed,
+                weight: seed.weight,
+                length_m: length * h,
+                tortuosity: if stalled { f64::NAN } else { length / l0 },
+                stalled,
+            }
+        })
+        .collect()
+}
+
+/// Flux-weighted streamline tortuosity of `field` along its flow direction.
+pub fn streamline_tortuosity(field: &FlowField, params: &TracerParams) -> TracerInfo {
+    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params) else {
+        return TracerInfo {
+            mean: f64::NAN,
+            std: f64::NAN,
+            seeds: 0,
+            stalled_fraction: 1.0,
+        };
     };
     let lengths: Vec<Option<f64>> = seeds.par_iter().map(|s| tracer.trace(s)).collect();
 
@@ -170,10 +262,42 @@ struct Tracer<'a> {
     max_visits: usize,
 }
 
+/// A trajectory being recorded (voxel units).
+#[derive(Default)]
+struct Path {
+    points: Vec<[f64; 3]>,
+    speed: Vec<f64>,
+    length: f64,
+}
+
+impl Path {
+    fn push(&mut self, p: [f64; 3], speed: f64) {
+        self.points.push(p);
+        self.speed.push(speed);
+    }
+}
+
 /// Below this relative change across a cell, a component is treated as uniform.
 const UNIFORM_TOL: f64 = 1e-9;
 
 impl Tracer<'_> {
+    /// Position (voxel units, unwrapped by `shift`) of local coordinate `s` in `cell`.
+    fn point(&self, cell: [usize; 3], s: [f64; 3], shift: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|b| cell[b] as f64 + s[b] + shift[b])
+    }
+
+    /// |u| of the MAC interpolation (each component linear between its faces) at `s`.
+    fn speed(&self, cell: [usize; 3], s: [f64; 3]) -> f64 {
+        let mut sq = 0.0;
+        for (b, &sb) in s.iter().enumerate() {
+            let lo = self.face_u(b, cell, false);
+            let hi = self.face_u(b, cell, true);
+            let v = lo + (hi - lo) * sb;
+            sq += v * v;
+        }
+        sq.sqrt()
+    }
+
     fn face_u(&self, b: usize, cell: [usize; 3], high: bool) -> f64 {
         let mut idx = cell;
         if high {
@@ -187,6 +311,11 @@ impl Tracer<'_> {
     /// Path length (in voxel units) from `seed` until it has advanced the porous
     /// length along the flow axis; `None` when it stalls.
     fn trace(&self, seed: &Seed) -> Option<f64> {
+        self.trace_path(seed, None)
+    }
+
+    /// [`Self::trace`], recording the trajectory into `path` when given.
+    fn trace_path(&self, seed: &Seed, mut path: Option<&mut Path>) -> Option<f64> {
         let f = self.field;
         let n = f.shape;
         let a = self.axis;
@@ -195,6 +324,11 @@ impl Tracer<'_> {
         let mut wraps: usize = 0; // times the particle crossed the high periodic end of the flow axis
         let mut back_wraps: usize = 0;
         let mut length = 0.0;
+        // Unwrapped cell offset (periodic crossings) of the recorded path, voxel units.
+        let mut shift = [0.0f64; 3];
+        if let Some(p) = path.as_deref_mut() {
+            p.push(self.point(cell, s, shift), self.speed(cell, s));
+        }
         for _ in 0..self.max_visits {
             if !f.fluid[f.cell_index(cell[0], cell[1], cell[2])] {
                 return None;
@@ -263,6 +397,11 @@ impl Tracer<'_> {
                 let d = [p[0] - prev[0], p[1] - prev[1], p[2] - prev[2]];
                 length += (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 prev = p;
+                if let Some(rec) = path.as_deref_mut() {
+                    let pc = p.map(|v| v.clamp(0.0, 1.0));
+                    rec.push(self.point(cell, pc, shift), self.speed(cell, pc));
+                    rec.length = length;
+                }
             }
             s = prev;
             for v in s.iter_mut() {
@@ -280,6 +419,7 @@ impl Tracer<'_> {
                             .then_some(length);
                     }
                     cell[eb] = 0;
+                    shift[eb] += n[eb] as f64;
                     if eb == a {
                         wraps += 1;
                     }
@@ -296,6 +436,7 @@ impl Tracer<'_> {
                         return None;
                     }
                     cell[eb] = n[eb] - 1;
+                    shift[eb] -= n[eb] as f64;
                     if eb == a {
                         back_wraps += 1;
                     }

@@ -69,6 +69,8 @@ pub struct CaseParams {
     pub max_iterations: usize,
     /// residualControl for p and U.
     pub residual: f64,
+    /// Under-relaxation factor of the U equation.
+    pub u_relaxation: f64,
     /// MPI ranks (1 = serial).
     pub ranks: usize,
     /// writeFormat binary (else ascii).
@@ -177,6 +179,7 @@ pub fn write_case(
         if params.binary { "binary" } else { "ascii" },
     );
     ctx.insert("residual", &format!("{:e}", params.residual));
+    ctx.insert("u_relaxation", &format!("{}", params.u_relaxation));
     ctx.insert("ranks", &ranks);
     ctx.insert("split", &split);
     ctx.insert("viscosity", &format!("{:e}", params.viscosity_pa_s));

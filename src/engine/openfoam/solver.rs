@@ -37,6 +37,8 @@ pub struct OpenFoamSolver {
     pub parallel_min_cells: usize,
     /// Binary time-directory output (faster for large meshes).
     pub binary: bool,
+    /// Under-relaxation factor of the U equation (SIMPLEC).
+    pub u_relaxation: f64,
     /// No convergence within `max_iterations` is an error (else reported as data).
     pub fail_on_no_convergence: bool,
 }
@@ -49,6 +51,7 @@ impl Default for OpenFoamSolver {
             timeout: Duration::from_secs(6 * 3600),
             parallel_min_cells: 20_000,
             binary: true,
+            u_relaxation: 0.9,
             fail_on_no_convergence: true,
         }
     }
@@ -333,6 +336,7 @@ impl FlowSolver for OpenFoamSolver {
             reynolds: request.reynolds,
             max_iterations: self.max_iterations,
             residual: self.residual,
+            u_relaxation: self.u_relaxation,
             ranks,
             binary: self.binary,
         };
@@ -367,8 +371,8 @@ impl FlowSolver for OpenFoamSolver {
         extra.insert(
             "settings".into(),
             json!(format!(
-                "simpleFoam laminar, GAMG p relTol 0.1, smoothSolver U, consistent yes, U relaxation 0.9, residualControl {:e}",
-                self.residual
+                "simpleFoam laminar, GAMG p relTol 0.1, smoothSolver U, consistent yes, U relaxation {}, residualControl {:e}",
+                self.u_relaxation, self.residual
             )),
         );
         if let Some(g) = log.pressure_gradient {
