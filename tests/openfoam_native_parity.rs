@@ -144,7 +144,13 @@ fn straight_channels_with_reservoirs_agree() {
         assert!(gap(&n, &o).abs() < 1e-3, "w={w}: {n:?} vs {o:?}");
         for t in [&n, &o] {
             assert!((t.tortuosity_streamline.unwrap() - 1.0).abs() < 1e-3, "{t:?}");
+            assert!(t.converged, "{t:?}");
         }
+        // Periodic along the duct the native solve is exact within 1–2 MINRES iterations
+        // (before its first convergence check): still reported as converged.
+        let (n, o) = both(&g, Axis::Z, BoundaryKind::Periodic, 1e-6);
+        assert!(gap(&n, &o).abs() < 1e-6, "w={w}: {n:?} vs {o:?}");
+        assert!(n.converged && o.converged, "{n:?} {o:?}");
     }
 }
 

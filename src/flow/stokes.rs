@@ -634,6 +634,11 @@ fn solve_stokes(
         },
     );
     let true_rel = true_residual(&sys, &x);
+    // MINRES also stops when its Krylov space is exhausted (β = 0: the exact solution, e.g.
+    // a straight duct in 1–2 iterations), possibly before the first check.
+    if !converged && info.stopped && true_rel < params.tolerance {
+        converged = true;
+    }
 
     // Scale lattice units to SI.
     let h = grid.voxel_size_m;
