@@ -20,8 +20,8 @@ use calsim::engine::openfoam::OpenFoamSolver;
 use calsim::engine::tools;
 use calsim::flow::diffusion::tortuosity_factor_default;
 use calsim::flow::stokes::NativeStokes;
-use calsim::metrics::transport::{transport_image, TransportOptions};
 use calsim::metrics::transport::transport_direction;
+use calsim::metrics::transport::{transport_image, TransportOptions};
 use calsim::model::{Axis, BoundaryKind, DirectionTransport, VoxelGrid};
 
 #[test]
@@ -143,7 +143,10 @@ fn straight_channels_with_reservoirs_agree() {
         // Measured: −0.003 / −0.03 / −0.04 % for w = 1 / 2 / 3 (8×8×16 box).
         assert!(gap(&n, &o).abs() < 1e-3, "w={w}: {n:?} vs {o:?}");
         for t in [&n, &o] {
-            assert!((t.tortuosity_streamline.unwrap() - 1.0).abs() < 1e-3, "{t:?}");
+            assert!(
+                (t.tortuosity_streamline.unwrap() - 1.0).abs() < 1e-3,
+                "{t:?}"
+            );
             assert!(t.converged, "{t:?}");
         }
         // Periodic along the duct the native solve is exact within 1–2 MINRES iterations
@@ -219,7 +222,11 @@ fn small_packing() -> VoxelGrid {
     };
     let r = 3.0;
     while g.porosity() > 0.45 {
-        let c = [next() * n as f64, next() * n as f64, r + next() * (n as f64 - 2.0 * r)];
+        let c = [
+            next() * n as f64,
+            next() * n as f64,
+            r + next() * (n as f64 - 2.0 * r),
+        ];
         for k in 0..n {
             for j in 0..n {
                 for i in 0..n {
@@ -276,6 +283,94 @@ fn packing_gap_in_z_and_x_is_a_resolution_effect() {
         assert!((tau(&n1) / tau(&o1) - 1.0).abs() < 0.01);
         assert!((tau(&n2) / tau(&o2) - 1.0).abs() < 0.01);
         // The permeability gap (native above OpenFOAM) shrinks on the finer grid of the same voxels.
-        assert!(a > 0.0 && b > 0.0 && b < 0.75 * a, "{axis}: m=1 {a}, m=2 {b}");
+        assert!(
+            a > 0.0 && b > 0.0 && b < 0.75 * a,
+            "{axis}: m=1 {a}, m=2 {b}"
+        );
+    }
+}
+
+/// The parity table of docs/validation-openfoam.md on a finished run directory
+/// (`scripts/openfoam-parity.sh RUNDIR`): for every degree's pore voxels, both
+/// engines along x and y (plates as walls, periodic) and z (inlet-outlet), at the
+/// run's voxels (m = 1) and with every voxel split into m³ (`CALSIM_PARITY_REFINE`,
+/// e.g. `1,2`; the same geometry on a finer grid). Minutes; not run in CI.
+#[test]
+#[ignore]
+fn parity_table() {
+    let Ok(run) = std::env::var("CALSIM_PARITY_RUN") else {
+        eprintln!("parity_table: set CALSIM_PARITY_RUN to a run directory");
+        return;
+    };
+    if tools::require_or_skip("openfoam", "parity_table").is_none() {
+        return;
+    }
+    let run = std::path::PathBuf::from(run);
+    let list = |var: &str, default: &str| -> Vec<String> {
+        std::env::var(var)
+            .unwrap_or_else(|_| default.into())
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect()
+    };
+    let refine_by: Vec<usize> = list("CALSIM_PARITY_REFINE", "1")
+        .iter()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let degrees = list("CALSIM_PARITY_DEGREES", "0,10,20,30");
+    let axes = list("CALSIM_PARITY_AXES", "x,y,z");
+    println!("| degree % | dir | boundary | m | cells | K native (m²) | K OpenFOAM (m²) | native/OpenFOAM − 1 | τ native | τ OpenFOAM | OpenFOAM iterations |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for deg in &degrees {
+        let dir = run.join("pore").join(deg);
+        let summary: calsim::model::PoreSummary =
+            serde_json::from_slice(&std::fs::read(dir.join("pore.json")).unwrap()).unwrap();
+        let mut bed = calsim::io::image::read_image(
+            &dir.join("solid.npy"),
+            &calsim::io::image::ImageOptions::default(),
+        )
+        .unwrap();
+        bed.voxel_size_m = summary.voxel_size_m;
+        for ax in &axes {
+            let axis = match ax.as_str() {
+                "x" => Axis::X,
+                "y" => Axis::Y,
+                _ => Axis::Z,
+            };
+            for &m in &refine_by {
+                // As the flow stage does it: z inlet-outlet between the plates; x, y
+                // periodic with one solid layer per plate (pore::plates).
+                let (grid, boundary) = if axis == Axis::Z {
+                    (refine(&bed, m), BoundaryKind::InletOutlet)
+                } else {
+                    let walls = calsim::pore::plates::with_plate_walls(&bed).grid;
+                    (refine(&walls, m), BoundaryKind::Periodic)
+                };
+                let mut opts = TransportOptions {
+                    axes: vec![axis],
+                    reservoir_voxels: 4 * m,
+                    threads: 2,
+                    ..TransportOptions::default()
+                };
+                opts.boundary[axis.index()] = boundary;
+                let (o, _) =
+                    transport_direction(&grid, axis, &opts, &OpenFoamSolver::default(), None)
+                        .unwrap();
+                let (n, _) =
+                    transport_direction(&grid, axis, &opts, &NativeStokes::default(), None)
+                        .unwrap();
+                println!(
+                    "| {deg} | {ax} | {boundary:?} | {m} | {} | {:.4e} | {:.4e} | {:+.2} % | {:.5} | {:.5} | {} |",
+                    n.cells,
+                    n.permeability_m2,
+                    o.permeability_m2,
+                    gap(&n, &o) * 100.0,
+                    n.tortuosity_streamline.unwrap_or(f64::NAN),
+                    o.tortuosity_streamline.unwrap_or(f64::NAN),
+                    o.iterations
+                );
+            }
+        }
     }
 }

@@ -320,7 +320,10 @@ fn streamlines_vtp_reads_back_with_vtkio() {
         ["length_m", "tortuosity", "weight", "stalled"]
     );
     let lines = trace_streamlines(&f, &TracerParams::default(), 200);
-    assert_eq!(piece.num_points(), lines.iter().map(|l| l.points_m.len()).sum::<usize>());
+    assert_eq!(
+        piece.num_points(),
+        lines.iter().map(|l| l.points_m.len()).sum::<usize>()
+    );
     // Each line's length is the arc length of its points.
     let stalled = lines.iter().filter(|l| l.stalled).count();
     eprintln!("{n} lines, {stalled} stalled");
@@ -329,16 +332,32 @@ fn streamlines_vtp_reads_back_with_vtkio() {
         let arc: f64 = l
             .points_m
             .windows(2)
-            .map(|w| (0..3).map(|b| (w[1][b] - w[0][b]).powi(2)).sum::<f64>().sqrt())
+            .map(|w| {
+                (0..3)
+                    .map(|b| (w[1][b] - w[0][b]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .sum();
-        assert!((arc / l.length_m - 1.0).abs() < 1e-9, "{arc} vs {}", l.length_m);
+        assert!(
+            (arc / l.length_m - 1.0).abs() < 1e-9,
+            "{arc} vs {}",
+            l.length_m
+        );
     }
     // The lines are a flux-weighted sample: their plain mean tortuosity estimates
     // the flux-weighted mean over all seeds.
-    let arrived: Vec<f64> = lines.iter().filter(|l| !l.stalled).map(|l| l.tortuosity).collect();
+    let arrived: Vec<f64> = lines
+        .iter()
+        .filter(|l| !l.stalled)
+        .map(|l| l.tortuosity)
+        .collect();
     let sample = arrived.iter().sum::<f64>() / arrived.len() as f64;
     let all = streamline_tortuosity(&f, &TracerParams::default()).mean;
-    assert!((sample / all - 1.0).abs() < 0.01, "sample {sample} vs all seeds {all}");
+    assert!(
+        (sample / all - 1.0).abs() < 0.01,
+        "sample {sample} vs all seeds {all}"
+    );
     assert_eq!(f64s(&piece.data.cell, "tortuosity")[0], lines[0].tortuosity);
     let speed = f64s(&piece.data.point, "speed_m_s");
     assert!(speed.iter().all(|s| s.is_finite() && *s >= 0.0));
@@ -389,7 +408,10 @@ fn streamlines_vtp_reads_back_with_python_vtk() {
         .is_ok_and(|o| o.status.success());
     if !has_vtk {
         if calsim::engine::tools::external_required() {
-            panic!("{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1)", py.display());
+            panic!(
+                "{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1)",
+                py.display()
+            );
         }
         eprintln!("skipping {test}: `{} -c 'import vtk'` fails", py.display());
         return;
@@ -401,7 +423,11 @@ fn streamlines_vtp_reads_back_with_python_vtk() {
         .arg(&path)
         .output()
         .unwrap();
-    assert!(o.status.success(), "python failed: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "python failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["lines"], n);
     assert_eq!(j["point_arrays"], serde_json::json!(["speed_m_s"]));
@@ -410,7 +436,10 @@ fn streamlines_vtp_reads_back_with_python_vtk() {
         serde_json::json!(["length_m", "tortuosity", "weight", "stalled"])
     );
     // VTK's own reading of the points gives each line the length calsim wrote.
-    let (a, b) = (j["vtk_lengths"].as_array().unwrap(), j["length_m"].as_array().unwrap());
+    let (a, b) = (
+        j["vtk_lengths"].as_array().unwrap(),
+        j["length_m"].as_array().unwrap(),
+    );
     assert_eq!(a.len(), n);
     for (x, y) in a.iter().zip(b) {
         let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());

@@ -270,8 +270,12 @@ pub fn write_streamlines_vtp(lines: &[Streamline], path: &Path) -> Result<()> {
                     .with_data(lines.iter().map(|l| l.tortuosity).collect::<Vec<_>>()),
                 Attribute::scalars("weight", 1)
                     .with_data(lines.iter().map(|l| l.weight).collect::<Vec<_>>()),
-                Attribute::scalars("stalled", 1)
-                    .with_data(lines.iter().map(|l| u8::from(l.stalled)).collect::<Vec<_>>()),
+                Attribute::scalars("stalled", 1).with_data(
+                    lines
+                        .iter()
+                        .map(|l| u8::from(l.stalled))
+                        .collect::<Vec<_>>(),
+                ),
             ],
         },
         ..PolyDataPiece::default()
@@ -360,7 +364,10 @@ mod tests {
         };
         let lines = vec![
             line(vec![[0.0, 0.0, 0.0], [3.0, 4.0, 0.0]], 1.25),
-            line(vec![[0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0]], f64::NAN),
+            line(
+                vec![[0.0, 1.0, 0.0], [1.0, 1.0, 0.0], [2.0, 1.0, 0.0]],
+                f64::NAN,
+            ),
         ];
         write_streamlines_vtp(&lines, &p).unwrap();
         let v = Vtk::import(&p).unwrap();
