@@ -63,8 +63,8 @@ fn openfoam_and_native_agree_on_a_sphere_array() {
     );
     assert_eq!(o.solver, "openfoam");
     assert_eq!(m.solver, "native");
-    // Measured: 1.5 % apart at N = 24.
-    assert!((o.permeability_m2 / m.permeability_m2 - 1.0).abs() < 0.04);
+    // Measured: 1.5 % apart at N = 24 (issue 6 target: 2 %).
+    assert!((o.permeability_m2 / m.permeability_m2 - 1.0).abs() < 0.02);
     let (ts_o, ts_m) = (
         o.tortuosity_streamline.unwrap(),
         m.tortuosity_streamline.unwrap(),
@@ -73,6 +73,24 @@ fn openfoam_and_native_agree_on_a_sphere_array() {
     // The factor does not depend on the flow engine.
     assert_eq!(o.tortuosity_factor, m.tortuosity_factor);
     assert!(o.tortuosity_factor.unwrap() > 1.0);
+
+    // The same cell along z with reservoirs (inlet-outlet; Δp on the interior planes).
+    let (n_z, o_z) = both(&g, Axis::Z, BoundaryKind::InletOutlet, 1e-6);
+    eprintln!(
+        "N={n} z inlet-outlet: native K={:.5e} OpenFOAM K={:.5e} ({:+.2} %), tau {:?} / {:?}",
+        n_z.permeability_m2,
+        o_z.permeability_m2,
+        gap(&n_z, &o_z) * 100.0,
+        n_z.tortuosity_streamline,
+        o_z.tortuosity_streamline
+    );
+    // Measured: +1.83 % (issue 6 target: 2 %).
+    assert!(gap(&n_z, &o_z).abs() < 0.02);
+    let (a, b) = (
+        n_z.tortuosity_streamline.unwrap(),
+        o_z.tortuosity_streamline.unwrap(),
+    );
+    assert!((a / b - 1.0).abs() < 0.01, "{a} vs {b}");
 }
 
 /// Both engines on one direction of `g` (OpenFOAM with residualControl `residual`).
@@ -341,11 +359,16 @@ fn parity_table() {
             for &m in &refine_by {
                 // As the flow stage does it: z inlet-outlet between the plates; x, y
                 // periodic with one solid layer per plate (pore::plates).
-                let (grid, boundary) = if axis == Axis::Z {
-                    (refine(&bed, m), BoundaryKind::InletOutlet)
+                // K refers to the bed's cross-section (as in the flow stage).
+                let (grid, boundary, area) = if axis == Axis::Z {
+                    (refine(&bed, m), BoundaryKind::InletOutlet, 1.0)
                 } else {
-                    let walls = calsim::pore::plates::with_plate_walls(&bed).grid;
-                    (refine(&walls, m), BoundaryKind::Periodic)
+                    let walls = calsim::pore::plates::with_plate_walls(&bed);
+                    (
+                        refine(&walls.grid, m),
+                        BoundaryKind::Periodic,
+                        walls.area_factor,
+                    )
                 };
                 let mut opts = TransportOptions {
                     axes: vec![axis],
@@ -363,8 +386,8 @@ fn parity_table() {
                 println!(
                     "| {deg} | {ax} | {boundary:?} | {m} | {} | {:.4e} | {:.4e} | {:+.2} % | {:.5} | {:.5} | {} |",
                     n.cells,
-                    n.permeability_m2,
-                    o.permeability_m2,
+                    n.permeability_m2 * area,
+                    o.permeability_m2 * area,
                     gap(&n, &o) * 100.0,
                     n.tortuosity_streamline.unwrap_or(f64::NAN),
                     o.tortuosity_streamline.unwrap_or(f64::NAN),
