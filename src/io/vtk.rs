@@ -13,7 +13,8 @@
 //!   poly-lines with point data `speed_m_s` and per-line `length_m`, `tortuosity`,
 //!   `weight`, `stalled`; [`write_field_streamlines`] traces a flux-weighted subset
 //!   of a field's streamlines and writes them in one call.
-//! - [`write_pvd`]: a `.pvd` collection whose time value is the calendering degree.
+//! - [`write_pvd`]: a `.pvd` collection whose time value is the calendering degree;
+//!   [`read_pvd`] and [`append_pvd`] read one back and add data sets to it.
 //!
 //! VTK image data is x fastest, the same order as [`crate::model::VoxelGrid`].
 //! `vtkio` stores origin and spacing as f32 (7 significant digits: enough for
@@ -331,6 +332,60 @@ pub fn write_pvd(entries: &[PvdEntry], path: &Path) -> Result<()> {
     std::fs::write(path, s).map_err(|e| Error::io(path, e))
 }
 
+fn xml_unescape(s: &str) -> String {
+    s.replace("&quot;", "\"")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&amp;", "&")
+}
+
+/// The entries of a `.pvd` written by [`write_pvd`] (one `<DataSet .../>` per line).
+pub fn read_pvd(path: &Path) -> Result<Vec<PvdEntry>> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let attr = |line: &str, name: &str| -> Option<String> {
+        let key = format!("{name}=\"");
+        let start = line.find(&key)? + key.len();
+        let end = start + line[start..].find('"')?;
+        Some(xml_unescape(&line[start..end]))
+    };
+    let mut out = Vec::new();
+    for (no, line) in text.lines().enumerate() {
+        if !line.trim_start().starts_with("<DataSet") {
+            continue;
+        }
+        let bad = |what: &str| {
+            Error::input(
+                path,
+                format!("line {}: DataSet without a valid {what} attribute", no + 1),
+            )
+        };
+        out.push(PvdEntry {
+            time: attr(line, "timestep")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| bad("timestep"))?,
+            part: attr(line, "part")
+                .and_then(|v| v.parse().ok())
+                .ok_or_else(|| bad("part"))?,
+            file: attr(line, "file").ok_or_else(|| bad("file"))?,
+        });
+    }
+    Ok(out)
+}
+
+/// Add `entries` to the collection at `path` (created when missing); an entry whose
+/// file is already listed replaces it. Lets a later step (e.g. streamlines) join the
+/// run's `.pvd` that `collect` wrote.
+pub fn append_pvd(path: &Path, entries: &[PvdEntry]) -> Result<()> {
+    let mut all = if path.exists() {
+        read_pvd(path)?
+    } else {
+        Vec::new()
+    };
+    all.retain(|e| !entries.iter().any(|n| n.file == e.file));
+    all.extend_from_slice(entries);
+    write_pvd(&all, path)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -407,8 +462,25 @@ mod tests {
             &p,
         )
         .unwrap();
-        let s = std::fs::read_to_string(p).unwrap();
+        let s = std::fs::read_to_string(&p).unwrap();
         assert!(s.contains("timestep=\"10\""));
         assert!(s.contains("a&amp;b.vtp"));
+        // Appending keeps the entries, replaces one with the same file, adds the rest.
+        let more = [
+            PvdEntry {
+                time: 10.0,
+                part: 6,
+                file: "a&b.vtp".into(),
+            },
+            PvdEntry {
+                time: 12.5,
+                part: 7,
+                file: "streamlines-12.5-y.vtp".into(),
+            },
+        ];
+        append_pvd(&p, &more).unwrap();
+        assert_eq!(read_pvd(&p).unwrap(), more.to_vec());
+        std::fs::write(&p, "<DataSet part=\"1\" file=\"x\"/>\n").unwrap();
+        assert_eq!(read_pvd(&p).unwrap_err().exit_code(), 2);
     }
 }
