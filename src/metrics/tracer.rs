@@ -505,6 +505,36 @@ mod tests {
     }
 
     #[test]
+    fn traced_paths_of_inclined_flow_are_straight_unwrapped_lines() {
+        // Flow at 30° to x in the x-z plane on a 16×4×7 periodic box: every line
+        // advances 16 cells along x and tan 30°·16 along z, crossing the z seam.
+        let th = 30f64.to_radians();
+        let f = uniform([16, 4, 7], [th.cos(), 0.0, th.sin()], Axis::X);
+        let p = TracerParams::default();
+        let lines = trace_streamlines(&f, &p, 50);
+        assert_eq!(lines.len(), 50);
+        let h = f.voxel_size_m;
+        for l in &lines {
+            assert!(!l.stalled);
+            assert!((l.tortuosity - 1.0 / th.cos()).abs() < 1e-9, "{l:?}");
+            assert!((l.length_m - 16.0 * h / th.cos()).abs() < 1e-9 * h);
+            let (a, b) = (l.points_m[0], *l.points_m.last().unwrap());
+            assert!((b[0] - a[0] - 16.0 * h).abs() < 1e-9 * h);
+            assert!(
+                (b[2] - a[2] - 16.0 * h * th.tan()).abs() < 1e-9 * h,
+                "{a:?} {b:?}"
+            );
+            assert_eq!(l.points_m.len(), l.speed_m_s.len());
+            assert!(l.speed_m_s.iter().all(|v| (v - 1.0).abs() < 1e-12));
+        }
+        // Deterministic, and no more lines than seeds.
+        assert_eq!(trace_streamlines(&f, &p, 50), lines);
+        let all = trace_streamlines(&f, &p, 1_000_000);
+        assert_eq!(all.len(), streamline_tortuosity(&f, &p).seeds);
+        assert!(trace_streamlines(&f, &p, 0).is_empty());
+    }
+
+    #[test]
     fn stagnant_field_stalls_every_seed() {
         let mut f = uniform([4, 4, 4], [1.0, 0.0, 0.0], Axis::X);
         // Block the x faces of layer 2: every particle stops there.
