@@ -272,9 +272,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
                     w(out, format!("not compared: {s}\n"))?;
                 }
             }
-            for (_, t) in &outcome.tables {
-                t.check()?;
-            }
+            crate::report::crossval::check_all(&outcome.tables)?;
             if outcome.tables.is_empty() {
                 return Err(Error::stage(
                     "crossval",

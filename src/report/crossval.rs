@@ -115,6 +115,18 @@ impl CrossvalInputs {
         }
     }
 
+    /// Only the flow quantities (permeability, streamline tortuosity): the flow
+    /// part compares two flow engines on the same voxels, so the DEM values of
+    /// both sides are the same numbers and would only pad the table.
+    pub fn flow_only(mut self) -> CrossvalInputs {
+        for d in &mut self.degrees {
+            d.porosity = None;
+            d.top_pressure_pa = None;
+            d.inclination_deg = None;
+        }
+        self
+    }
+
     /// From a run directory (whatever stages finished).
     pub fn from_run_dir(engine: &str, dir: &Path) -> Result<CrossvalInputs> {
         let run = RunData::load(dir)?;
@@ -172,16 +184,12 @@ impl CrossvalTable {
 
     /// `Ok` when everything passes, else [`Error::Mismatch`] naming every failing row (exit 3).
     pub fn check(&self) -> Result<()> {
-        if self.pass() {
-            return Ok(());
-        }
-        if self.rows.is_empty() {
-            return Err(Error::Mismatch(
-                "crossval: nothing to compare (neither side produced a common quantity)".into(),
-            ));
-        }
-        let list: Vec<String> = self
-            .failures()
+        check_all(&[("".to_string(), self.clone())])
+    }
+
+    /// One line per failing row, e.g. "permeability_m2 at 10 % along z: native … vs external …".
+    fn failure_lines(&self) -> Vec<String> {
+        self.failures()
             .iter()
             .map(|r| {
                 format!(
@@ -197,14 +205,50 @@ impl CrossvalTable {
                     fmt_tol(r.tolerance, r.tolerance_kind)
                 )
             })
-            .collect();
-        Err(Error::Mismatch(format!(
-            "crossval: {} of {} comparisons beyond tolerance:\n  {}",
-            list.len(),
-            self.rows.len(),
-            list.join("\n  ")
-        )))
+            .collect()
     }
+}
+
+/// `Ok` when every table passes, else one [`Error::Mismatch`] (exit 3) that
+/// counts and names the failing rows of *all* parts ("dem", "flow"), so the
+/// summary under the printed tables matches them.
+pub fn check_all(tables: &[(String, CrossvalTable)]) -> Result<()> {
+    let mut lines = Vec::new();
+    let mut total = 0;
+    for (part, t) in tables {
+        total += t.rows.len();
+        if t.rows.is_empty() {
+            let what = if part.is_empty() { "crossval" } else { part };
+            lines.push(format!(
+                "{what}: nothing to compare (neither side produced a common quantity)"
+            ));
+            continue;
+        }
+        let prefix = if part.is_empty() {
+            String::new()
+        } else {
+            format!("{part}: ")
+        };
+        lines.extend(
+            t.failure_lines()
+                .into_iter()
+                .map(|l| format!("{prefix}{l}")),
+        );
+    }
+    if lines.is_empty() {
+        return Ok(());
+    }
+    if total == 0 {
+        return Err(Error::Mismatch(lines.join("\n")));
+    }
+    let failed = tables
+        .iter()
+        .map(|(_, t)| t.failures().len())
+        .sum::<usize>();
+    Err(Error::Mismatch(format!(
+        "crossval: {failed} of {total} comparisons beyond tolerance:\n  {}",
+        lines.join("\n  ")
+    )))
 }
 
 fn compare_one(
@@ -482,6 +526,33 @@ mod tests {
         assert_eq!(e.exit_code(), 3);
         assert!(e.to_string().contains("permeability_m2 at 10 % along x"));
         assert!(t.to_string().contains("NO"));
+    }
+
+    #[test]
+    fn check_all_counts_the_failures_of_every_part() {
+        let pass = compare(
+            &side("native", 0.40, 1.00e-12, 1.50),
+            &side("liggghts", 0.40, 1.00e-12, 1.50),
+            &Tolerances::default(),
+        );
+        let fail = compare(
+            &side("native", 0.40, 1.00e-12, 1.50),
+            &side("openfoam", 0.40, 1.05e-12, 1.50),
+            &Tolerances::default(),
+        );
+        let tables = vec![
+            ("dem".to_string(), pass.clone()),
+            ("flow".to_string(), fail),
+        ];
+        let e = check_all(&tables).unwrap_err();
+        let msg = e.to_string();
+        let total = 2 * pass.rows.len();
+        assert!(msg.contains(&format!("1 of {total} comparisons")), "{msg}");
+        assert!(
+            msg.contains("flow: permeability_m2 at 10 % along x"),
+            "{msg}"
+        );
+        assert!(check_all(&[("dem".to_string(), pass)]).is_ok());
     }
 
     #[test]

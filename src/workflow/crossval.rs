@@ -217,9 +217,11 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
                 };
                 run(&flow_rd, &opts)?;
                 let primary =
-                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(flow)), &run_dir.root)?;
+                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(flow)), &run_dir.root)?
+                        .flow_only();
                 let secondary =
-                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(other)), &flow_rd.root)?;
+                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(other)), &flow_rd.root)?
+                        .flow_only();
                 Ok(order(primary, secondary, flow == FlowEngine::Native, &tol))
             })();
             match part {
