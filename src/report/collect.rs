@@ -204,7 +204,9 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
         }
         if let (Some(npy), Some(ps)) = (&d.solid_npy, &d.pore) {
             make_dir()?;
-            let (shape, mask) = read_solid_npy(npy)?;
+            let grid = crate::workflow::engines::read_solid_npy(npy, ps.voxel_size_m)?;
+            let mask: Vec<u8> = grid.solid.iter().map(|&b| u8::from(b)).collect();
+            let shape = grid.shape;
             // The pore image covers the bed from the bottom plate upwards.
             let origin = [
                 0.0,
@@ -246,22 +248,6 @@ fn read_field(path: &Path) -> Result<FlowField> {
     let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     serde_json::from_reader(std::io::BufReader::new(f))
         .map_err(|e| Error::input(path, format!("cannot parse as FlowField: {e}")))
-}
-
-/// Read `pore/<deg>/solid.npy` (u8, numpy C order, axis 0 = x) into x-fastest order.
-pub fn read_solid_npy(path: &Path) -> Result<([usize; 3], Vec<u8>)> {
-    let a: ndarray::Array3<u8> = ndarray_npy::read_npy(path).map_err(|e| {
-        Error::input(
-            path,
-            format!("cannot read as a 3-D u8 .npy solid mask: {e}"),
-        )
-    })?;
-    let (nx, ny, nz) = a.dim();
-    let mut out = vec![0u8; nx * ny * nz];
-    for ((i, j, k), v) in a.indexed_iter() {
-        out[i + nx * (j + ny * k)] = *v;
-    }
-    Ok(([nx, ny, nz], out))
 }
 
 /// Axis for a `.pvd` part index (for readers of the collection).

@@ -31,14 +31,9 @@ pub const SCRIPT: &str = "run_pybamm.py";
 /// The JSON the script writes.
 pub const OUTPUT: &str = "cell_pybamm.json";
 
-/// Degree as a directory / log name: "10", "12.5".
+/// Degree as a directory / log name: "10", "12.5" (the run directory's own label).
 pub fn degree_label(degree_pct: f64) -> String {
-    if degree_pct.fract() == 0.0 {
-        format!("{}", degree_pct as i64)
-    } else {
-        let s = format!("{degree_pct:.6}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
+    crate::workflow::rundir::format_degree(degree_pct)
 }
 
 /// The configuration the script embeds (everything it needs, nothing else).
