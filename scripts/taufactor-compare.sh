@@ -5,7 +5,8 @@
 #   scripts/taufactor-compare.sh [N]          # N defaults to 200
 #   TAUFACTOR_PYTHON=/path/to/python scripts/taufactor-compare.sh
 #
-# TauFactor (PyPI `taufactor`, pulls a multi-GB torch) is not installed by calsim: point
+# TauFactor (PyPI `taufactor`, pulls a multi-GB torch) is not installed by calsim: install it in
+# a venv (`python3 -m venv /opt/taufactor-venv && /opt/taufactor-venv/bin/pip install taufactor`), point
 # TAUFACTOR_PYTHON at a python that has it; without it only calsim's numbers are printed.
 # Both use fixed concentrations on planes just outside the image and no-flux side walls.
 set -euo pipefail

@@ -21,5 +21,6 @@ for name, axes in (("x", (0, 1, 2)), ("y", (1, 0, 2)), ("z", (2, 1, 0))):
     t0 = time.time()
     s = tau.Solver(img, device="cpu")
     s.solve(verbose=False)
-    t = float(s.tau)
+    # TauFactor returns one value per batch entry; numpy 2 refuses float() of a 1-element array.
+    t = float(np.asarray(s.tau).ravel()[0])
     print(f"taufactor tau {name} = {t:.5f} ({time.time() - t0:.2f} s, {threads} threads)")
