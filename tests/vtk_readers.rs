@@ -215,7 +215,22 @@ fn vtk_python_readers_load_every_file() {
     );
     let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let files = j.as_object().unwrap();
-    assert_eq!(files.len(), 14, "{files:?}");
+    // 14 data sets without streamlines, and one streamline .vtp per flow field.
+    let flows: Vec<&String> = files.keys().filter(|f| f.starts_with("flow-")).collect();
+    assert!(!flows.is_empty(), "{files:?}");
+    assert_eq!(files.len(), 14 + flows.len(), "{files:?}");
+    for f in flows {
+        let s = f
+            .replacen("flow-", "streamlines-", 1)
+            .replace(".vti", ".vtp");
+        let lines = &j[s.as_str()];
+        assert!(lines["cells"].as_u64().unwrap() > 0, "{s}: {lines}");
+        assert_eq!(
+            lines["point_arrays"],
+            serde_json::json!(["speed_m_s"]),
+            "{s}"
+        );
+    }
 
     let p: Packing =
         serde_json::from_slice(&std::fs::read(run.join("dem/packing-0.json")).unwrap()).unwrap();

@@ -92,6 +92,11 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
             if let Some(f) = &field {
                 crate::io::vtk::write_flow_vti(f, &dir.join(format!("flow-{axis}.vti")))?;
+                crate::io::vtk::write_field_streamlines(
+                    f,
+                    crate::report::collect::STREAMLINES_PER_FIELD,
+                    &dir.join(format!("streamlines-{axis}.vtp")),
+                )?;
             }
         }
         directions.insert(axis.name().to_string(), t);

@@ -176,6 +176,12 @@ const PART_PARTICLES: usize = 0;
 const PART_PLATES: usize = 1;
 const PART_PORE: usize = 2;
 const PART_FLOW_X: usize = 3;
+/// Streamlines of the x, y, z flow: parts 6, 7, 8.
+const PART_STREAMLINES_X: usize = 6;
+/// Streamlines per flow field written for ParaView: a flux-weighted subset of
+/// the seeds the streamline tortuosity averages over (enough to see the paths,
+/// small enough that the `.vtp` stays a few hundred kB).
+pub const STREAMLINES_PER_FIELD: usize = 200;
 
 /// Write the VTK files of one run into `dir`; returns their paths (the `.pvd` last).
 pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> {
@@ -234,6 +240,14 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
                 part: PART_FLOW_X + axis.index(),
                 file: f,
             });
+            let f = format!("streamlines-{}-{}.vtp", d.label, axis.name());
+            vtk::write_field_streamlines(&field, STREAMLINES_PER_FIELD, &dir.join(&f))?;
+            paths.push(dir.join(&f));
+            entries.push(PvdEntry {
+                time: d.degree_pct,
+                part: PART_STREAMLINES_X + axis.index(),
+                file: f,
+            });
         }
     }
     if !entries.is_empty() {
@@ -252,7 +266,11 @@ fn read_field(path: &Path) -> Result<FlowField> {
 
 /// Axis for a `.pvd` part index (for readers of the collection).
 pub fn part_axis(part: usize) -> Option<Axis> {
-    part.checked_sub(PART_FLOW_X).and_then(Axis::from_index)
+    match part {
+        PART_FLOW_X..PART_STREAMLINES_X => Axis::from_index(part - PART_FLOW_X),
+        PART_STREAMLINES_X.. => Axis::from_index(part - PART_STREAMLINES_X),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -271,5 +289,7 @@ mod tests {
         assert_eq!(sanitize(""), "run");
         assert_eq!(part_axis(PART_FLOW_X + 2), Some(Axis::Z));
         assert_eq!(part_axis(PART_PORE), None);
+        assert_eq!(part_axis(PART_STREAMLINES_X + 1), Some(Axis::Y));
+        assert_eq!(part_axis(PART_STREAMLINES_X + 3), None);
     }
 }
