@@ -271,6 +271,9 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
                 for s in &outcome.skipped {
                     w(out, format!("not compared: {s}\n"))?;
                 }
+                if let Some(note) = permeability_resolution_note(&run_dir, &outcome.tables) {
+                    w(out, note)?;
+                }
             }
             crate::report::crossval::check_all(&outcome.tables)?;
             if outcome.tables.is_empty() {
@@ -372,4 +375,36 @@ fn run_one(dir: &Path, opts: &RunOptions, out: &mut dyn Write) -> Result<()> {
         w(out, format!("  note: {n}\n"))?;
     }
     Ok(())
+}
+
+/// When permeability rows of the flow part fail, say how well the pore voxels
+/// resolve the particles: on the same voxels the native MAC scheme and
+/// OpenFOAM's collocated scheme differ at throats one or two voxels wide, by
+/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo and
+/// about half that at 20 (`docs/validation-openfoam.md`, "Native vs OpenFOAM on
+/// the demo packing"). The verdict stays a failure: this only tells the user
+/// what to change to make the check meaningful.
+fn permeability_resolution_note(
+    run_dir: &Path,
+    tables: &[(String, crate::report::crossval::CrossvalTable)],
+) -> Option<String> {
+    let k_failed = tables.iter().any(|(part, t)| {
+        part == "flow" && t.failures().iter().any(|r| r.quantity == "permeability_m2")
+    });
+    if !k_failed {
+        return None;
+    }
+    let case = crate::workflow::run::load_resolved(&RunDir::new(run_dir)).ok()?;
+    let d_m = case.particles.sauter_mean_diameter_m(case.seed);
+    let h_m = case.pore.voxel_size_um * 1e-6;
+    Some(format!(
+        "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
+         At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
+         (measured: 13 % along z at 10 voxels per diameter, 6 % at 20); the 2 % agreement needs \
+         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.\n",
+        d_m / h_m,
+        d_m * 1e6,
+        case.pore.voxel_size_um,
+        d_m * 1e6 / 40.0
+    ))
 }
