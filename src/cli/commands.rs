@@ -251,10 +251,14 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
         }
         Command::Crossval { run_dir, json } => {
             let outcome = crate::workflow::crossval::crossval(&RunDir::new(&run_dir), false)?;
+            let notes: Vec<String> = permeability_resolution_note(&run_dir, &outcome.tables)
+                .into_iter()
+                .collect();
             if json {
                 let v = serde_json::json!({
                     "tables": outcome.tables.iter().map(|(part, t)| serde_json::json!({"part": part, "table": t, "pass": t.pass()})).collect::<Vec<_>>(),
                     "skipped": outcome.skipped,
+                    "notes": notes,
                 });
                 w(
                     out,
@@ -271,8 +275,8 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
                 for s in &outcome.skipped {
                     w(out, format!("not compared: {s}\n"))?;
                 }
-                if let Some(note) = permeability_resolution_note(&run_dir, &outcome.tables) {
-                    w(out, note)?;
+                for note in &notes {
+                    w(out, format!("{note}\n"))?;
                 }
             }
             crate::report::crossval::check_all(&outcome.tables)?;
@@ -401,7 +405,7 @@ fn permeability_resolution_note(
         "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
          At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
          (measured: 13 % along z at 10 voxels per diameter, 6 % at 20); the 2 % agreement needs \
-         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.\n",
+         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.",
         d_m / h_m,
         d_m * 1e6,
         case.pore.voxel_size_um,
