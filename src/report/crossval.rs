@@ -16,6 +16,14 @@
 //! | permeability K_ii (eq. 22) | 2 % relative | On the *same* voxels: OpenFOAM simpleFoam on voxel meshes is within 0.4–2.9 % of Zick & Homsy (1982) at 32–64 voxels per cell (`notes/peers.md`); a face-centred (MAC) voxel Stokes solver discretises the same geometry the same way, so both should agree to that level. |
 //! | streamline tortuosity τ_ii (eq. 21) | 1 % relative | The same tracer runs on both fields; a path length is far less sensitive than the flux to a ≈ 2 % velocity difference, and tortuosity conventions between tools already differ by 0.5–1 % (`notes/peers.md`). |
 //!
+//! A row can also be *not judged* (`n/a`): when the native engine, re-run on the
+//! same input with a perturbation that should not matter (the DEM time step one
+//! ulp smaller), does not reproduce its own value to the tolerance, the input is
+//! too chaotic for the tolerance to be tested (a bed of a few dozen spheres before
+//! it jams; `docs/dem.md`). Such rows show both values and the self-spread, and
+//! count neither as pass nor as failure ([`CrossvalTable::mark_self_spread`]);
+//! a row within tolerance stays a pass.
+//!
 //! `cell_rel` (0.1 % relative) is used only by `calsim reproduce` for an external
 //! cell model (PyBaMM) re-run on the same inputs: its solver's relative
 //! tolerance is 1e-6, and locating the voltage cut-off event is the loosest
@@ -160,6 +168,15 @@ pub struct CrossvalRow {
     pub tolerance_kind: ToleranceKind,
     /// False also when one side did not produce the value.
     pub pass: bool,
+    /// The native engine against itself on a perturbed re-run (relative), when
+    /// measured: how reproducible the quantity is on this input at all.
+    #[serde(default)]
+    pub self_spread: Option<f64>,
+    /// True when `self_spread` exceeds the tolerance: the engines cannot be
+    /// judged on this quantity here, so the row is shown but is neither a pass
+    /// nor a failure ([`CrossvalTable::mark_self_spread`]).
+    #[serde(default)]
+    pub unresolvable: bool,
 }
 
 /// The comparison table.
@@ -172,14 +189,44 @@ pub struct CrossvalTable {
 }
 
 impl CrossvalTable {
-    /// True when every row passes (and there is at least one row).
+    /// True when every judged row passes (and there is at least one row).
     pub fn pass(&self) -> bool {
-        !self.rows.is_empty() && self.rows.iter().all(|r| r.pass)
+        !self.rows.is_empty() && self.rows.iter().all(|r| r.pass || r.unresolvable)
     }
 
-    /// The failing rows.
+    /// The failing rows (rows marked unresolvable are not failures).
     pub fn failures(&self) -> Vec<&CrossvalRow> {
-        self.rows.iter().filter(|r| !r.pass).collect()
+        self.rows
+            .iter()
+            .filter(|r| !r.pass && !r.unresolvable)
+            .collect()
+    }
+
+    /// The rows that could not be judged (native self-spread above the tolerance).
+    pub fn unresolvable(&self) -> Vec<&CrossvalRow> {
+        self.rows.iter().filter(|r| r.unresolvable).collect()
+    }
+
+    /// Attach the native engine's self-spread of `quantity` per degree
+    /// (relative: |native − native re-run| / |native|, from a re-run whose only
+    /// change is a perturbation that should not matter, e.g. the time step one
+    /// ulp smaller). A row whose spread exceeds its (relative) tolerance is
+    /// marked unresolvable: when the reference engine cannot reproduce its own
+    /// value to the tolerance, a difference from the other engine of that size
+    /// says nothing about either engine. Rows within tolerance stay passes.
+    pub fn mark_self_spread(&mut self, quantity: &str, spread_by_degree: &[(f64, f64)]) {
+        for r in self.rows.iter_mut().filter(|r| r.quantity == quantity) {
+            let Some(&(_, sp)) = spread_by_degree.iter().find(|(d, _)| *d == r.degree_pct) else {
+                continue;
+            };
+            r.self_spread = Some(sp);
+            let spread_exceeds = match r.tolerance_kind {
+                ToleranceKind::Relative => sp > r.tolerance,
+                // An absolute tolerance is compared with the spread in the same units.
+                ToleranceKind::Absolute => r.native.is_some_and(|n| sp * n.abs() > r.tolerance),
+            };
+            r.unresolvable = !r.pass && spread_exceeds;
+        }
     }
 
     /// `Ok` when everything passes, else [`Error::Mismatch`] naming every failing row (exit 3).
@@ -216,7 +263,7 @@ pub fn check_all(tables: &[(String, CrossvalTable)]) -> Result<()> {
     let mut lines = Vec::new();
     let mut total = 0;
     for (part, t) in tables {
-        total += t.rows.len();
+        total += t.rows.len() - t.unresolvable().len();
         if t.rows.is_empty() {
             let what = if part.is_empty() { "crossval" } else { part };
             lines.push(format!(
@@ -292,6 +339,8 @@ fn compare_one(
         tolerance,
         tolerance_kind: kind,
         pass,
+        self_spread: None,
+        unresolvable: false,
     })
 }
 
@@ -425,7 +474,16 @@ impl std::fmt::Display for CrossvalTable {
                         .map(|x| format!("{:.3}%", 100.0 * x))
                         .unwrap_or_else(|| "-".into()),
                     fmt_tol(r.tolerance, r.tolerance_kind),
-                    if r.pass { "yes".into() } else { "NO".into() },
+                    if r.pass {
+                        "yes".into()
+                    } else if r.unresolvable {
+                        format!(
+                            "n/a (self-spread {:.0}%)",
+                            100.0 * r.self_spread.unwrap_or(0.0)
+                        )
+                    } else {
+                        "NO".into()
+                    },
                 ]
             })
             .collect();
@@ -460,15 +518,22 @@ impl std::fmt::Display for CrossvalTable {
             line(f, row)?;
         }
         let failed = self.failures().len();
+        let unresolvable = self.unresolvable().len();
+        if unresolvable > 0 {
+            writeln!(
+                f,
+                "{unresolvable} not judged (n/a): the native engine does not reproduce its own value to the tolerance there (self-spread)"
+            )?;
+        }
+        let judged = self.rows.len() - unresolvable;
         if self.rows.is_empty() {
             writeln!(f, "nothing to compare")
         } else if failed == 0 {
-            writeln!(f, "all {} comparisons within tolerance", self.rows.len())
+            writeln!(f, "all {judged} judged comparisons within tolerance")
         } else {
             writeln!(
                 f,
-                "{failed} of {} comparisons beyond tolerance",
-                self.rows.len()
+                "{failed} of {judged} judged comparisons beyond tolerance"
             )
         }
     }
@@ -553,6 +618,33 @@ mod tests {
             "{msg}"
         );
         assert!(check_all(&[("dem".to_string(), pass)]).is_ok());
+    }
+
+    #[test]
+    fn a_row_beyond_the_self_spread_is_not_judged() {
+        let mut t = compare(
+            &side("native", 0.40, 1.0e-12, 1.5),
+            &side("openfoam", 0.40, 1.05e-12, 1.5),
+            &Tolerances::default(),
+        );
+        assert!(!t.pass());
+        // A spread below the tolerance changes nothing: still a failure.
+        t.mark_self_spread("permeability_m2", &[(10.0, 0.01)]);
+        assert!(!t.pass());
+        assert!(t.unresolvable().is_empty());
+        // A spread above it: shown, not judged, the table passes.
+        t.mark_self_spread("permeability_m2", &[(10.0, 0.3)]);
+        assert!(t.pass(), "{t}");
+        assert_eq!(t.unresolvable().len(), 1);
+        assert!(t.to_string().contains("n/a (self-spread 30%)"), "{t}");
+        // Another degree's spread does not apply.
+        let mut u = compare(
+            &side("native", 0.40, 1.0e-12, 1.5),
+            &side("openfoam", 0.40, 1.05e-12, 1.5),
+            &Tolerances::default(),
+        );
+        u.mark_self_spread("permeability_m2", &[(20.0, 0.3)]);
+        assert!(!u.pass());
     }
 
     #[test]

@@ -10,9 +10,11 @@
 //!   different model and only printed (a `not compared:` line). The pressure at a
 //!   degree is the same for both engines: the mean over the last 1 % strain before
 //!   the snapshot (`dem::pressure::degree_pressure`). A second native run with the
-//!   time step one ulp smaller measures how reproducible the bed's pressure is at all
-//!   (`dem-native-compat/dem/spread.json`, printed as a `not compared:` line): on a
-//!   30-sphere bed before jamming (~12 % strain) it is not, by ~100 % (docs/dem.md);
+//!   time step a few ulps off ([`SPREAD_ULPS`]) measure how reproducible the bed's
+//!   pressure is at all (`dem-native-compat/dem/spread.json`, printed as a
+//!   `not compared:` line): on a 30-sphere bed before jamming (~12 % strain) it is
+//!   not, by up to ~100 % (docs/dem.md). Where that self-spread exceeds the pressure
+//!   tolerance the row is shown but not judged (`CrossvalTable::mark_self_spread`);
 //! - `flow-<other>/`: the run's own packings and pore voxels, solved with the
 //!   other flow engine.
 //!
@@ -325,7 +327,8 @@ fn dem_like_for_like(
     };
     let native = dem_inputs_of(NATIVE_COMPAT_LABEL, &native_rd.root)?;
     let liggghts = dem_inputs_of("liggghts", &lig_root)?;
-    let mut info = vec![self_spread(&native_rd, &ll, &settled, &native)?];
+    let (spread_line, spread) = self_spread(&native_rd, &ll, &settled, &native)?;
+    let mut info = vec![spread_line];
     if dem_engine == DemEngine::Native && (case.bonds.enabled || !case.contact.liggghts_compat) {
         let own = dem_inputs_of("native", &run_dir.root)?;
         let p: Vec<String> = own
@@ -347,7 +350,9 @@ fn dem_like_for_like(
             p.join(", ")
         ));
     }
-    Ok((compare(&native, &liggghts, tol), info))
+    let mut table = compare(&native, &liggghts, tol);
+    table.mark_self_spread("top_pressure_pa", &spread);
+    Ok((table, info))
 }
 
 /// The DEM quantities of a run directory (porosity, top pressure, inclination).
@@ -365,67 +370,100 @@ fn dem_inputs_of(label: &str, root: &Path) -> Result<CrossvalInputs> {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct Spread {
     inputs: String,
-    time_step_s: f64,
-    /// (degree, pressure of the run one ulp below the time step).
-    pressure_pa: Vec<(f64, f64)>,
+    /// The perturbed time steps, one re-run each.
+    time_steps_s: Vec<f64>,
+    /// Per re-run: (degree, pressure).
+    pressure_pa: Vec<Vec<(f64, f64)>>,
 }
 
+/// Time-step perturbations of the self-spread re-runs, in ulps. One re-run is not
+/// enough: whether a small bed jams one way or the other is a discrete outcome, and a
+/// single perturbation may follow the unperturbed run by chance (measured on the demo:
+/// 0.0 % at 20 % with −1 ulp, 56 % with −2 ulps; docs/dem.md).
+const SPREAD_ULPS: [i64; 3] = [-1, -2, 1];
+
 /// The native engine against itself: the same bed calendered again with the time
-/// step one ulp smaller. The relative pressure difference per degree is the bed's own
-/// chaotic sensitivity (docs/dem.md); an engine difference below it is not
-/// resolvable on this bed. Cached in `spread.json` next to the native packings.
+/// step a few ulps off ([`SPREAD_ULPS`]). The largest relative pressure difference per
+/// degree is the bed's own chaotic sensitivity (docs/dem.md); an engine difference
+/// below it is not resolvable on this bed. Cached in `spread.json` next to the native
+/// packings. Returns the printed line and the relative spread per degree.
 fn self_spread(
     rd: &RunDir,
     case: &Case,
     settled: &Packing,
     native: &CrossvalInputs,
-) -> Result<String> {
+) -> Result<(String, Vec<(f64, f64)>)> {
     let mut params = crate::dem::DemParams::from_case(case);
     let dt = params
         .timestep_s
         .ok_or_else(|| Error::stage("crossval", "like-for-like case without a time step"))?;
-    let nudged = f64::from_bits(dt.to_bits() - 1);
-    let key = hash_json(&(settled, case, nudged));
+    let steps: Vec<f64> = SPREAD_ULPS
+        .iter()
+        .map(|u| f64::from_bits(dt.to_bits().wrapping_add_signed(*u)))
+        .collect();
+    let key = hash_json(&(settled, case, &steps));
     let path = rd.dem().join("spread.json");
     let spread = match read_json::<Spread>(&path) {
         Ok(s) if s.inputs == key => s,
         _ => {
-            params.timestep_s = Some(nudged);
-            let out = crate::dem::calender_from(&params, settled, &mut |_| {})?;
+            let mut runs = Vec::new();
+            for dt in &steps {
+                params.timestep_s = Some(*dt);
+                let out = crate::dem::calender_from(&params, settled, &mut |_| {})?;
+                runs.push(
+                    out.packings
+                        .iter()
+                        .map(|p| (p.degree_pct, p.top_pressure_pa))
+                        .collect(),
+                );
+            }
             let s = Spread {
                 inputs: key,
-                time_step_s: nudged,
-                pressure_pa: out
-                    .packings
-                    .iter()
-                    .map(|p| (p.degree_pct, p.top_pressure_pa))
-                    .collect(),
+                time_steps_s: steps.clone(),
+                pressure_pa: runs,
             };
             super::manifest::write_json_atomic(&path, &s)?;
             s
         }
     };
-    let parts: Vec<String> = spread
-        .pressure_pa
-        .iter()
-        .filter_map(|(deg, p2)| {
-            let p1 = native
-                .degrees
-                .iter()
-                .find(|d| d.degree_pct == *deg)?
-                .top_pressure_pa?;
-            (p1 != 0.0).then(|| {
-                format!(
-                    "{} %: {p2:.4e} Pa ({:.1} %)",
-                    format_degree(*deg),
-                    (p2 - p1).abs() / p1.abs() * 100.0
-                )
-            })
-        })
-        .collect();
-    Ok(format!(
-        "dem: native against itself with the time step one ulp smaller ({:e} s), pressure {}: a native/LIGGGHTS difference below this is the bed's chaotic sensitivity, not an engine difference (a small bed; see docs/dem.md)",
-        spread.time_step_s,
+    let mut by_degree: Vec<(f64, f64)> = Vec::new();
+    let mut parts: Vec<String> = Vec::new();
+    for d in &native.degrees {
+        let Some(p1) = d.top_pressure_pa.filter(|p| *p != 0.0) else {
+            continue;
+        };
+        let others: Vec<f64> = spread
+            .pressure_pa
+            .iter()
+            .filter_map(|run| run.iter().find(|(deg, _)| *deg == d.degree_pct))
+            .map(|(_, p)| *p)
+            .collect();
+        if others.is_empty() {
+            continue;
+        }
+        let rel = others
+            .iter()
+            .map(|p2| (p2 - p1).abs() / p1.abs())
+            .fold(0.0, f64::max);
+        by_degree.push((d.degree_pct, rel));
+        let vals: Vec<String> = others.iter().map(|p| format!("{p:.3e}")).collect();
+        parts.push(format!(
+            "{} %: {} Pa (up to {:.1} %)",
+            format_degree(d.degree_pct),
+            vals.join(" / "),
+            rel * 100.0
+        ));
+    }
+    let line = format!(
+        "dem: native against itself with the time step {} ulp off ({} s), pressure {}: where this self-spread exceeds the tolerance the pressure row is not judged (n/a): the bed's chaotic sensitivity, not an engine difference (a small bed; see docs/dem.md)",
+        SPREAD_ULPS.map(|u| format!("{u:+}")).join("/"),
+        spread
+            .time_steps_s
+            .iter()
+            .map(|t| format!("{t:e}"))
+            .collect::<Vec<_>>()
+            .join(", "),
         parts.join(", ")
-    ))
+    );
+    Ok((line, by_degree))
 }
