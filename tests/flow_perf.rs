@@ -2,7 +2,10 @@
 //! docs/performance.md):
 //! `CALSIM_PERF_N=256 /usr/bin/time -v cargo test --test flow_perf -- --ignored --nocapture`
 
-use calsim::flow::{darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes};
+use calsim::flow::{
+    darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes, PressurePreconditioner,
+    StokesParams,
+};
 use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolver, VoxelGrid};
 use std::time::Instant;
 
@@ -57,6 +60,42 @@ fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
     g
 }
 
+/// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
+/// identity | diagonal | bfbt), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
+/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
+/// overridable for comparisons.
+fn stokes_params_from_env() -> StokesParams {
+    let mut p = StokesParams::default();
+    match std::env::var("CALSIM_PERF_PRESSURE").as_deref() {
+        Ok("identity") => p.pressure = PressurePreconditioner::Identity,
+        Ok("diagonal") => p.pressure = PressurePreconditioner::Diagonal,
+        Ok("bfbt") => p.pressure = PressurePreconditioner::Bfbt,
+        _ => {}
+    }
+    // "sweeps,cycle_index", e.g. "1,1" for V(1,1).
+    let mg = |name: &str, m: &mut calsim::flow::MultigridParams| {
+        if let Ok(v) = std::env::var(name) {
+            let f: Vec<usize> = v.split(',').filter_map(|x| x.parse().ok()).collect();
+            if let [s, c] = f[..] {
+                m.smoothing_sweeps = s;
+                m.cycle_index = c;
+            }
+        }
+    };
+    mg("CALSIM_PERF_MG", &mut p.multigrid);
+    if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
+        p.bfbt.scaled = v == "1";
+    }
+    mg("CALSIM_PERF_BFBT_MG", &mut p.bfbt.multigrid);
+    if let Some(a) = std::env::var("CALSIM_PERF_BFBT_SHIFT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.identity_shift = a;
+    }
+    p
+}
+
 #[test]
 #[ignore]
 fn random_sphere_image_all_directions() {
@@ -69,6 +108,8 @@ fn random_sphere_image_all_directions() {
         .split(',')
         .filter_map(Axis::parse)
         .collect();
+    let params = stokes_params_from_env();
+    println!("Stokes settings: {params:?}");
     let t0 = Instant::now();
     let g = random_spheres(n, n as f64 / 20.0, 0.5, 42);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
@@ -92,7 +133,7 @@ fn random_sphere_image_all_directions() {
             threads: 2,
         };
         let c0 = cpu_seconds();
-        let (field, info) = NativeStokes::default().solve(&req).unwrap();
+        let (field, info) = NativeStokes::new(params.clone()).solve(&req).unwrap();
         let c1 = cpu_seconds();
         let k = darcy_permeability(&field);
         drop(field);

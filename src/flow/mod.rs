@@ -9,6 +9,7 @@
 //!   [`effective_transport`] (seed eq. 23–24).
 //! - [`operators`]: the matrix-free 7-point operator both are built from.
 //! - [`multigrid`]: the geometric-aggregation multigrid preconditioner.
+//! - [`schur`]: [`schur::Bfbt`], the BFBt pressure Schur-complement preconditioner.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`params`]: `…Params` / `…Info` structs.
 //!
@@ -20,10 +21,14 @@ pub mod linalg;
 pub mod multigrid;
 pub mod operators;
 pub mod params;
+pub mod schur;
 pub mod stokes;
 
 pub use diffusion::{
     effective_diffusivity, effective_transport, tortuosity_factor, tortuosity_factor_default,
 };
-pub use params::{DiffusionInfo, DiffusionParams, MultigridParams, SideWalls, StokesParams};
+pub use params::{
+    BfbtParams, DiffusionInfo, DiffusionParams, MultigridParams, PressurePreconditioner, SideWalls,
+    StokesParams,
+};
 pub use stokes::{darcy_permeability, NativeStokes};

@@ -1,7 +1,8 @@
 //! Plain parameter and result structs of the native flow and diffusion solvers.
 //!
 //! - [`MultigridParams`]: the aggregation multigrid preconditioner shared by both solvers.
-//! - [`StokesParams`]: the MINRES Stokes solve ([`super::NativeStokes`]).
+//! - [`StokesParams`], [`PressurePreconditioner`], [`BfbtParams`]: the MINRES Stokes solve
+//!   ([`super::NativeStokes`]).
 //! - [`DiffusionParams`], [`SideWalls`], [`DiffusionInfo`]: the diffusive tortuosity factor
 //!   ([`super::tortuosity_factor`]).
 
@@ -53,11 +54,48 @@ pub struct StokesParams {
     /// 1, 1.25, 1.5, 2 (+1.0 % / +1.4 % at N = 32 against +4.3 % / +5.4 % for 1.5, see
     /// docs/validation.md). Faces with both cells solid always use 2 (wall at h/2).
     pub edge_wall_coefficient: f64,
-    /// Precondition the pressure block with the diagonal Schur-complement estimate
-    /// (Σ 1/A_ff over a cell's open faces) instead of the identity. Off by default: on a
-    /// 32³ random-sphere image it took 150 MINRES iterations against 125 for the identity.
-    pub schur_diagonal: bool,
+    /// Approximation of the pressure Schur complement used in the block preconditioner.
+    pub pressure: PressurePreconditioner,
+    /// Settings of [`PressurePreconditioner::Bfbt`].
+    pub bfbt: BfbtParams,
     pub multigrid: MultigridParams,
+}
+
+/// The pressure block of the Stokes block-diagonal preconditioner (see [`super::schur`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressurePreconditioner {
+    /// The identity: exact for the MAC Schur complement in open periodic space.
+    Identity,
+    /// The diagonal estimate Σ 1/A_ff over a cell's open faces. On a 32³ random-sphere
+    /// image it took 150 MINRES iterations against 125 for the identity.
+    Diagonal,
+    /// BFBt / least-squares commutator, `(GᵀG)⁻¹ GᵀAG (GᵀG)⁻¹` with multigrid pressure
+    /// Poisson solves ([`super::schur`]).
+    Bfbt,
+}
+
+/// Settings of the BFBt pressure preconditioner ([`super::schur::Bfbt`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BfbtParams {
+    /// α of the added α·I that makes the preconditioner definite on the constant pressure
+    /// modes (see [`super::schur`]).
+    pub identity_shift: f64,
+    /// Scaled BFBt: weight both the Poisson operator and the commutator with D⁻¹, the inverse
+    /// diagonal of the velocity operator (`GᵀD⁻¹G` and `GᵀD⁻¹AD⁻¹G`).
+    pub scaled: bool,
+    /// Multigrid cycle approximating each of the two pressure-Poisson solves.
+    pub multigrid: MultigridParams,
+}
+
+impl Default for BfbtParams {
+    fn default() -> Self {
+        BfbtParams {
+            identity_shift: 1e-2,
+            scaled: false,
+            multigrid: MultigridParams::default(),
+        }
+    }
 }
 
 impl Default for StokesParams {
@@ -67,7 +105,8 @@ impl Default for StokesParams {
             max_iterations: 4000,
             check_every: 5,
             edge_wall_coefficient: 1.0,
-            schur_diagonal: false,
+            pressure: PressurePreconditioner::Bfbt,
+            bfbt: BfbtParams::default(),
             multigrid: MultigridParams::default(),
         }
     }

@@ -58,7 +58,8 @@
 use super::linalg::{self, Control};
 use super::multigrid::Multigrid;
 use super::operators::Stencil;
-use super::params::StokesParams;
+use super::params::{PressurePreconditioner, StokesParams};
+use super::schur::Bfbt;
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
 };
@@ -126,8 +127,11 @@ struct System {
     offset: [usize; 5],
     mg: Vec<Multigrid>,
     rhs: Vec<f64>,
-    /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]).
+    /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]);
+    /// empty when [`System::bfbt`] is used instead.
     p_scale: Vec<f64>,
+    /// The BFBt pressure preconditioner ([`PressurePreconditioner::Bfbt`]).
+    bfbt: Option<Bfbt>,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -251,10 +255,18 @@ impl System {
         for a in 0..3 {
             self.mg[a].precondition(&r[o[a]..o[a + 1]], &mut z[o[a]..o[a + 1]]);
         }
+        if let Some(b) = &self.bfbt {
+            b.apply(self.velocity_ops(), &r[o[3]..], &mut z[o[3]..]);
+            return;
+        }
         z[o[3]..]
             .par_iter_mut()
             .zip(r[o[3]..].par_iter().zip(self.p_scale.par_iter()))
             .for_each(|(zi, (ri, si))| *zi = ri * si);
+    }
+
+    fn velocity_ops(&self) -> [&Stencil; 3] {
+        [self.mg[0].fine(), self.mg[1].fine(), self.mg[2].fine()]
     }
 }
 
@@ -348,6 +360,7 @@ fn build_system(
         mg: Vec::new(),
         rhs: vec![0.0; offset[4]],
         p_scale: Vec::new(),
+        bfbt: None,
     };
 
     // Dirichlet inlet value of a closed face (1 in lattice units on the inlet plane).
@@ -438,11 +451,13 @@ fn build_system(
         sys.rhs[offset[a]..offset[a + 1]].copy_from_slice(&rhs_a);
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
-    sys.p_scale = if params.schur_diagonal {
-        schur_diagonal(&sys)
-    } else {
-        vec![1.0; sys.cells()]
-    };
+    match params.pressure {
+        PressurePreconditioner::Identity => sys.p_scale = vec![1.0; sys.cells()],
+        PressurePreconditioner::Diagonal => sys.p_scale = schur_diagonal(&sys),
+        PressurePreconditioner::Bfbt => {
+            sys.bfbt = Some(Bfbt::new(n, periodic, sys.velocity_ops(), &params.bfbt));
+        }
+    }
     if boundary == BoundaryKind::InletOutlet {
         // Continuity of the first cell layer: Gᵀu + (inlet flux) = 0 ⇒ rhs = −U_in.
         let po = offset[3];

@@ -1,0 +1,356 @@
+//! The BFBt (least-squares commutator) approximation of the Stokes pressure Schur complement.
+//!
+//! The MAC saddle-point system `[A G; Gᵀ 0]` (see [`super::stokes`]) has the Schur complement
+//! `S = Gᵀ A⁻¹ G`. In open space S is the identity (A and G commute there), which is why the
+//! identity is a good pressure preconditioner for dilute arrays. In narrow, tortuous pores it
+//! is not: for a pressure mode of wavelength λ along a pore of width w, `S ≈ (w²/12)(2π/λ)²`
+//! (Poiseuille), so S behaves like a Darcy operator at low frequencies and like the identity
+//! at high ones, and MINRES with the identity needs ~ the square root of that spread
+//! (≈ 200 iterations on a 64³ random packing against 45 on an SC array).
+//!
+//! BFBt (Elman 1999; the least-squares commutator of Elman, Howle, Shadid, Shuttleworth &
+//! Tuminaro 2006, without the diagonal scaling) approximates
+//!
+//! `S⁻¹ ≈ P⁻¹ (Gᵀ A G) P⁻¹`, with `P = Gᵀ G`
+//!
+//! from the commutator `A G ≈ G A_p`. It is exact in open periodic space and follows the
+//! Darcy-like scaling in pores, because the wall terms of A enter through `Gᵀ A G`. P is the
+//! cell-centred pressure Laplacian on the fluid cells with zero flux through closed faces (an
+//! integer-weight [`Stencil`]); P⁻¹ is one cycle of the aggregation multigrid of
+//! [`super::multigrid`] (a fixed symmetric positive-definite operator), so the whole
+//! approximation `M (Gᵀ A G) M` is symmetric positive semi-definite. Its null space is the
+//! constant pressure per connected pore cluster, which is also the null space of the saddle
+//! system; a small multiple of the identity ([`BfbtParams::identity_shift`]) is added to make
+//! the preconditioner definite, as MINRES needs.
+//!
+//! The pure-Neumann P is singular (constants per cluster); its diagonal is shifted by
+//! [`POISSON_SHIFT`] (2⁻¹⁶, exact in `f32` next to the integer weights, far below the smallest
+//! non-zero eigenvalue ≈ ε(2π/N)² of P for N ≤ 512) so that the coarsest-level Cholesky exists.
+//!
+//! Cost per application: two multigrid cycles on the cell grid (about two thirds of one
+//! velocity-component cycle each way... i.e. less than one velocity cycle in total with a
+//! V-cycle) plus one gradient, one velocity-operator product and one divergence, done one
+//! velocity component at a time so only two cell-sized temporaries are live.
+//! All kernels are rayon-parallel over z-planes with a fixed order per output value:
+//! bit-identical for any thread count.
+
+use super::multigrid::Multigrid;
+use super::operators::Stencil;
+use super::params::BfbtParams;
+use rayon::prelude::*;
+
+/// Diagonal shift of the pure-Neumann pressure Laplacian (see the module doc).
+pub const POISSON_SHIFT: f32 = 1.0 / 65536.0;
+
+/// The MAC index geometry the pressure operators need.
+#[derive(Debug, Clone, Copy)]
+struct Mac {
+    /// Cell-grid shape.
+    n: [usize; 3],
+    /// Face-grid shape of each velocity component (n, or n + 1 along an open axis).
+    comp_shape: [[usize; 3]; 3],
+}
+
+impl Mac {
+    fn cell(&self, c: [usize; 3]) -> usize {
+        c[0] + self.n[0] * (c[1] + self.n[1] * c[2])
+    }
+
+    /// Cell below face `f` of component `a` (wrapping on a periodic axis), as in the stokes
+    /// gradient; only called for open faces, which never sit at face 0 of an open axis.
+    fn low_cell(&self, a: usize, f: [usize; 3]) -> usize {
+        let mut q = f;
+        if q[a] == 0 {
+            q[a] = self.n[a] - 1;
+        } else {
+            q[a] -= 1;
+        }
+        self.cell(q)
+    }
+
+    /// Cell above face `f` of component `a`, `None` for the outlet face of an open axis.
+    fn high_cell(&self, a: usize, f: [usize; 3]) -> Option<usize> {
+        (f[a] < self.n[a]).then(|| self.cell(f))
+    }
+
+    /// Face of component `a` above cell `c` (wrapping on a periodic axis).
+    fn high_face(&self, a: usize, c: [usize; 3]) -> usize {
+        let cs = self.comp_shape[a];
+        let mut h = c;
+        h[a] += 1;
+        if h[a] == cs[a] {
+            h[a] = 0;
+        }
+        h[0] + cs[0] * (h[1] + cs[1] * h[2])
+    }
+
+    fn face_index(&self, a: usize, f: [usize; 3]) -> usize {
+        let cs = self.comp_shape[a];
+        f[0] + cs[0] * (f[1] + cs[1] * f[2])
+    }
+}
+
+/// `u = G_a p` on the open faces of component `a` (0 on closed faces); the outlet face of an
+/// open axis sees p = 0 beyond it, like the stokes gradient.
+fn gradient(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [f64]) {
+    let cs = mac.comp_shape[a];
+    u.par_chunks_mut(cs[0] * cs[1])
+        .enumerate()
+        .for_each(|(k, plane)| {
+            for j in 0..cs[1] {
+                for i in 0..cs[0] {
+                    let f = [i, j, k];
+                    let out = &mut plane[i + cs[0] * j];
+                    if !active[mac.face_index(a, f)] {
+                        *out = 0.0;
+                        continue;
+                    }
+                    let hi = mac.high_cell(a, f).map_or(0.0, |c| p[c]);
+                    *out = hi - p[mac.low_cell(a, f)];
+                }
+            }
+        });
+}
+
+/// `out += G_aᵀ u` per cell (= −∂u_a/∂x_a), the transpose of [`gradient`].
+fn add_divergence(mac: &Mac, a: usize, u: &[f64], out: &mut [f64]) {
+    let n = mac.n;
+    out.par_chunks_mut(n[0] * n[1])
+        .enumerate()
+        .for_each(|(k, plane)| {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let c = [i, j, k];
+                    let lo = mac.face_index(a, c);
+                    let hi = mac.high_face(a, c);
+                    plane[i + n[0] * j] += u[lo] - u[hi];
+                }
+            }
+        });
+}
+
+/// `u ← D⁻¹ u` with D the diagonal of the velocity operator (scaled BFBt).
+fn scale_by_inverse_diagonal(op: &Stencil, u: &mut [f64]) {
+    u.par_iter_mut()
+        .zip(op.diag.par_iter())
+        .for_each(|(v, d)| *v /= *d as f64);
+}
+
+/// The pressure Laplacian `P = Gᵀ G` on the cells (see the module doc), built face by face
+/// from the open faces so that it is exactly the product of the two operators above.
+fn pressure_laplacian(
+    mac: &Mac,
+    periodic: [bool; 3],
+    velocity: [&Stencil; 3],
+    scaled: bool,
+) -> Stencil {
+    let mut p = Stencil::identity(mac.n, periodic);
+    let mut diag = vec![0.0f64; p.len()];
+    for (a, op) in velocity.iter().enumerate() {
+        let cs = mac.comp_shape[a];
+        for k in 0..cs[2] {
+            for j in 0..cs[1] {
+                for i in 0..cs[0] {
+                    let f = [i, j, k];
+                    let fi = mac.face_index(a, f);
+                    if !op.active[fi] {
+                        continue;
+                    }
+                    // Face weight 1 (GᵀG) or 1/A_ff rounded to f32 (GᵀD⁻¹G); the diagonal is
+                    // the f64 sum of the rounded weights, so rows still sum to the shift.
+                    let wv = if scaled { 1.0 / op.diag[fi] } else { 1.0 };
+                    let lo = mac.low_cell(a, f);
+                    match mac.high_cell(a, f) {
+                        Some(hi) if hi == lo => {} // an axis one cell long: G p = 0 here
+                        Some(hi) => {
+                            diag[lo] += wv as f64;
+                            diag[hi] += wv as f64;
+                            // The face above `lo` along a: stored as lo's +a coupling.
+                            p.w[a][lo] += wv;
+                        }
+                        None => diag[lo] += wv as f64, // outlet face: p = 0 beyond it
+                    }
+                }
+            }
+        }
+    }
+    for (c, d) in diag.iter().enumerate() {
+        if *d > 0.0 {
+            p.active[c] = true;
+            p.diag[c] = (d + POISSON_SHIFT as f64) as f32;
+        }
+    }
+    p
+}
+
+/// The BFBt pressure preconditioner of one Stokes system.
+#[derive(Debug, Clone)]
+pub struct Bfbt {
+    mac: Mac,
+    poisson: Multigrid,
+    identity_shift: f64,
+    scaled: bool,
+    /// Cells with at least one open face (the rest get the identity).
+    active: Vec<bool>,
+}
+
+impl Bfbt {
+    /// Build it from the cell-grid shape, its periodicity and the three fine velocity
+    /// operators of the saddle system (their `active` masks are the open faces).
+    pub fn new(
+        n: [usize; 3],
+        periodic: [bool; 3],
+        velocity: [&Stencil; 3],
+        params: &BfbtParams,
+    ) -> Self {
+        let comp_shape = [
+            velocity[0].shape,
+            velocity[1].shape,
+            velocity[2].shape,
+        ];
+        let mac = Mac { n, comp_shape };
+        let p = pressure_laplacian(&mac, periodic, velocity, params.scaled);
+        let active = p.active.clone();
+        Bfbt {
+            mac,
+            poisson: Multigrid::new(p, &params.multigrid),
+            identity_shift: params.identity_shift,
+            scaled: params.scaled,
+            active,
+        }
+    }
+
+    /// Multigrid levels of the pressure Laplacian.
+    pub fn depth(&self) -> usize {
+        self.poisson.depth()
+    }
+
+    /// `z = (M (Gᵀ A G) M + α I) r` on cells with open faces, `z = r` elsewhere; `velocity`
+    /// are the fine velocity operators A_a (the same ones [`Bfbt::new`] saw).
+    pub fn apply(&self, velocity: [&Stencil; 3], r: &[f64], z: &mut [f64]) {
+        let cells = r.len();
+        let mut t: Vec<f64> = r
+            .par_iter()
+            .zip(self.active.par_iter())
+            .map(|(v, &a)| if a { *v } else { 0.0 })
+            .collect();
+        let mut q = vec![0.0; cells];
+        self.poisson.precondition(&t, &mut q);
+        // t = Σ_a G_aᵀ A_a G_a q, one component at a time.
+        t.par_iter_mut().for_each(|v| *v = 0.0);
+        let mut u = Vec::new();
+        let mut au = Vec::new();
+        for (a, op) in velocity.iter().enumerate() {
+            u.resize(op.len(), 0.0);
+            au.resize(op.len(), 0.0);
+            gradient(&self.mac, a, &op.active, &q, &mut u);
+            if self.scaled {
+                scale_by_inverse_diagonal(op, &mut u);
+            }
+            op.apply(&u, &mut au);
+            if self.scaled {
+                scale_by_inverse_diagonal(op, &mut au);
+            }
+            add_divergence(&self.mac, a, &au, &mut t);
+        }
+        drop(u);
+        drop(au);
+        self.poisson.precondition(&t, &mut q);
+        let alpha = self.identity_shift;
+        z.par_iter_mut()
+            .zip(q.par_iter().zip(r.par_iter()))
+            .zip(self.active.par_iter())
+            .for_each(|((zi, (qi, ri)), &act)| {
+                *zi = if act { qi + alpha * ri } else { *ri };
+            });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Fully open periodic box: G p and Gᵀ u are adjoint, P = Gᵀ G, and BFBt is the identity
+    /// on mean-free pressures (the MAC Schur complement of open periodic space is I).
+    #[test]
+    fn gradient_divergence_are_adjoint_and_bfbt_is_exact_in_open_space() {
+        let n = [8, 6, 4];
+        let periodic = [true; 3];
+        let cells: usize = n.iter().product();
+        let mut ops = Vec::new();
+        for _ in 0..3 {
+            let mut s = Stencil::identity(n, periodic);
+            for k in 0..n[2] {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let c = s.index(i, j, k);
+                        s.active[c] = true;
+                        s.diag[c] = 6.0;
+                        for a in 0..3 {
+                            s.w[a][c] = 1.0;
+                        }
+                    }
+                }
+            }
+            ops.push(s);
+        }
+        let vel = [&ops[0], &ops[1], &ops[2]];
+        let mac = Mac {
+            n,
+            comp_shape: [n; 3],
+        };
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let p: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+        let u: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+        for a in 0..3 {
+            let mut gp = vec![0.0; cells];
+            gradient(&mac, a, &ops[a].active, &p, &mut gp);
+            let mut gtu = vec![0.0; cells];
+            add_divergence(&mac, a, &u, &mut gtu);
+            let l: f64 = gp.iter().zip(&u).map(|(x, y)| x * y).sum();
+            let r: f64 = gtu.iter().zip(&p).map(|(x, y)| x * y).sum();
+            assert!((l - r).abs() < 1e-12, "axis {a}: {l} vs {r}");
+        }
+        // P p equals Gᵀ G p.
+        let lap = pressure_laplacian(&mac, periodic, vel, false);
+        let mut pp = vec![0.0; cells];
+        lap.apply(&p, &mut pp);
+        let mut gtg = vec![0.0; cells];
+        for a in 0..3 {
+            let mut gp = vec![0.0; cells];
+            gradient(&mac, a, &ops[a].active, &p, &mut gp);
+            add_divergence(&mac, a, &gp, &mut gtg);
+        }
+        for c in 0..cells {
+            let expect = gtg[c] + POISSON_SHIFT as f64 * p[c];
+            assert!((pp[c] - expect).abs() < 1e-12, "cell {c}");
+        }
+        // BFBt with exact-ish Poisson solves (many cycles) ≈ identity on a mean-free vector.
+        let params = BfbtParams {
+            identity_shift: 0.0,
+            scaled: false,
+            multigrid: crate::flow::MultigridParams {
+                cycles: 60,
+                ..Default::default()
+            },
+        };
+        let b = Bfbt::new(n, periodic, vel, &params);
+        let mean = p.iter().sum::<f64>() / cells as f64;
+        let r: Vec<f64> = p.iter().map(|v| v - mean).collect();
+        let mut z = vec![0.0; cells];
+        b.apply(vel, &r, &mut z);
+        let zmean = z.iter().sum::<f64>() / cells as f64;
+        let err = r
+            .iter()
+            .zip(&z)
+            .map(|(x, y)| (x - (y - zmean)).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e-3, "max |BFBt r − r| = {err}");
+    }
+}
