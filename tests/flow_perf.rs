@@ -60,6 +60,25 @@ fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
     g
 }
 
+/// One sphere of solid fraction `c` centred in an N³ periodic cell (as in tests/flow_stokes.rs).
+fn sc_array(n: usize, c: f64) -> VoxelGrid {
+    let a = (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * n as f64;
+    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
+    let m = n as f64 / 2.0;
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let d2 = (i as f64 + 0.5 - m).powi(2)
+                    + (j as f64 + 0.5 - m).powi(2)
+                    + (k as f64 + 0.5 - m).powi(2);
+                let idx = g.index(i, j, k);
+                g.solid[idx] = d2 <= a * a;
+            }
+        }
+    }
+    g
+}
+
 /// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
 /// identity | diagonal | bfbt), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
 /// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
@@ -83,6 +102,24 @@ fn stokes_params_from_env() -> StokesParams {
         }
     };
     mg("CALSIM_PERF_MG", &mut p.multigrid);
+    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.multigrid.coarse_scale = c;
+    }
+    if let Some(c) = std::env::var("CALSIM_PERF_CS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.multigrid.coarse_scale = c;
+    }
+    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CYCLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.multigrid.cycles = c;
+    }
     if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
         p.bfbt.scaled = v == "1";
     }
@@ -111,7 +148,14 @@ fn random_sphere_image_all_directions() {
     let params = stokes_params_from_env();
     println!("Stokes settings: {params:?}");
     let t0 = Instant::now();
-    let g = random_spheres(n, n as f64 / 20.0, 0.5, 42);
+    // CALSIM_PERF_SC=c: one sphere of solid fraction c per N³ cell instead (simple cubic array).
+    let g = match std::env::var("CALSIM_PERF_SC")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        Some(c) => sc_array(n, c),
+        None => random_spheres(n, n as f64 / 20.0, 0.5, 42),
+    };
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     println!(
         "image {n}^3, porosity {:.4}, built in {:.1} s",

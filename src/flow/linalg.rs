@@ -25,6 +25,12 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     parts.iter().sum()
 }
 
+/// Σ aᵢ, deterministic (same chunking as [`dot`]).
+pub fn sum(a: &[f64]) -> f64 {
+    let parts: Vec<f64> = a.par_chunks(CHUNK).map(|x| x.iter().sum::<f64>()).collect();
+    parts.iter().sum()
+}
+
 /// Euclidean norm, deterministic.
 pub fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
@@ -124,10 +130,14 @@ where
 /// Preconditioned MINRES for a symmetric (possibly indefinite, possibly singular but
 /// consistent) K x = b from x = 0; the preconditioner must be symmetric positive definite.
 /// The residual passed to `monitor` is the preconditioned-norm estimate ‖r‖_{M⁻¹}/‖b‖_{M⁻¹}.
+///
+/// Memory: `b` is taken by value and becomes the first Lanczos vector, and the two search
+/// directions are updated in place, so the solve holds six work vectors besides `x`
+/// (Paige & Saunders' formulation keeps eight plus `b`).
 pub fn minres<A, M, F>(
     apply: A,
     precond: M,
-    b: &[f64],
+    b: Vec<f64>,
     x: &mut [f64],
     max_iterations: usize,
     mut monitor: F,
@@ -139,7 +149,7 @@ where
 {
     let n = b.len();
     x.iter_mut().for_each(|v| *v = 0.0);
-    let mut r1 = b.to_vec();
+    let mut r1 = b;
     let mut y = vec![0.0; n];
     precond(&r1, &mut y);
     let beta1 = dot(&r1, &y);
@@ -153,7 +163,7 @@ where
     let beta1 = beta1.sqrt();
     let mut r2 = r1.clone();
     let mut v = vec![0.0; n];
-    let mut w = vec![0.0; n];
+    // (w1, w2) = (w_{k−2}, w_{k−1}); w_k overwrites w1 in place, then the two swap.
     let mut w1 = vec![0.0; n];
     let mut w2 = vec![0.0; n];
     let (mut beta, mut oldb) = (beta1, 0.0);
@@ -171,8 +181,9 @@ where
         }
         let alfa = dot(&v, &y);
         axpy(-alfa / beta, &r2, &mut y);
+        // (r1, r2) ← (r2, y); y takes the old r1's storage and is overwritten next.
         std::mem::swap(&mut r1, &mut r2);
-        r2.copy_from_slice(&y);
+        std::mem::swap(&mut r2, &mut y);
         precond(&r2, &mut y);
         oldb = beta;
         let b2 = dot(&r2, &y);
@@ -195,14 +206,12 @@ where
         let phi = cs * phibar;
         phibar *= sn;
         let denom = 1.0 / gamma;
-        // w ← (v − oldeps·w1 − delta·w2)/γ, with (w1, w2) ← (w2, w) first.
+        // w_k = (v − oldeps·w_{k−2} − delta·w_{k−1})/γ, written over w_{k−2}.
+        w1.par_iter_mut()
+            .zip(v.par_iter().zip(w2.par_iter()))
+            .for_each(|(a, (vi, b))| *a = (vi - oldeps * *a - delta * b) * denom);
         std::mem::swap(&mut w1, &mut w2);
-        std::mem::swap(&mut w2, &mut w);
-        w.par_iter_mut()
-            .zip(v.par_iter())
-            .zip(w1.par_iter().zip(w2.par_iter()))
-            .for_each(|((wi, vi), (a, b))| *wi = (vi - oldeps * a - delta * b) * denom);
-        axpy(phi, &w, x);
+        axpy(phi, &w2, x);
         rel = phibar / beta1;
         if monitor(it, x, rel) == Control::Stop {
             return KrylovInfo {
@@ -249,7 +258,7 @@ mod tests {
             let a = |x: &[f64], y: &mut [f64]| lap1d(x, y, shift);
             let mut x = vec![0.0; n];
             let info = if indefinite {
-                minres(a, id, &b, &mut x, 500, |_, _, r| {
+                minres(a, id, b.clone(), &mut x, 500, |_, _, r| {
                     if r < 1e-10 {
                         Control::Stop
                     } else {

@@ -294,9 +294,13 @@ impl Multigrid {
         let p = &self.params;
         let n = op.len();
         let mut t = vec![0.0; n];
-        // Pre-smoothing from zero: the first sweep is ω D⁻¹ b.
-        x.iter_mut().for_each(|v| *v = 0.0);
-        for _ in 0..p.smoothing_sweeps {
+        // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
+        if p.smoothing_sweeps == 0 {
+            x.iter_mut().for_each(|v| *v = 0.0);
+        } else {
+            op.jacobi_from_zero(p.jacobi_omega, b, x);
+        }
+        for _ in 1..p.smoothing_sweeps {
             op.jacobi(p.jacobi_omega, x, b, &mut t);
             x.copy_from_slice(&t);
         }

@@ -203,6 +203,18 @@ impl Stencil {
         });
     }
 
+    /// The first damped-Jacobi sweep from x = 0, `x_new = ω D⁻¹ b` (inactive nodes take `b`),
+    /// without the stencil pass; the same floating-point result as [`Stencil::jacobi`] on 0.
+    pub fn jacobi_from_zero(&self, omega: f64, b: &[f64], x_new: &mut [f64]) {
+        x_new
+            .par_iter_mut()
+            .zip(b.par_iter())
+            .zip(self.diag.par_iter().zip(self.active.par_iter()))
+            .for_each(|((xi, bi), (d, &act))| {
+                *xi = if act { omega * *bi / *d as f64 } else { *bi };
+            });
+    }
+
     /// Set the coupling between node `c` and its `+axis` neighbour (both must be active).
     pub fn couple(&mut self, axis: usize, c: usize, weight: f32) {
         self.w[axis][c] = weight;

@@ -93,7 +93,13 @@ impl Default for BfbtParams {
         BfbtParams {
             identity_shift: 1e-2,
             scaled: false,
-            multigrid: MultigridParams::default(),
+            // Three sweeps: on the 48³ random packing 60 MINRES iterations against 75 with two
+            // and 110 with one; the scaled variant and α = 1e-3…1e-1 changed nothing there
+            // (docs/performance.md).
+            multigrid: MultigridParams {
+                smoothing_sweeps: 3,
+                ..MultigridParams::default()
+            },
         }
     }
 }

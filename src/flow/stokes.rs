@@ -126,7 +126,9 @@ struct System {
     /// Offsets of u0, u1, u2, p in the flat saddle-point vector; `offset[4]` is its length.
     offset: [usize; 5],
     mg: Vec<Multigrid>,
-    rhs: Vec<f64>,
+    /// Right-hand side; its entries are small integers (0, ±1, 2), exact in `f32`, which
+    /// halves its memory.
+    rhs: Vec<f32>,
     /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]);
     /// empty when [`System::bfbt`] is used instead.
     p_scale: Vec<f64>,
@@ -358,7 +360,7 @@ fn build_system(
         comp_shape,
         offset,
         mg: Vec::new(),
-        rhs: vec![0.0; offset[4]],
+        rhs: vec![0.0f32; offset[4]],
         p_scale: Vec::new(),
         bfbt: None,
     };
@@ -448,7 +450,9 @@ fn build_system(
                 }
             }
         }
-        sys.rhs[offset[a]..offset[a + 1]].copy_from_slice(&rhs_a);
+        for (d, v) in sys.rhs[offset[a]..offset[a + 1]].iter_mut().zip(&rhs_a) {
+            *d = *v as f32;
+        }
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
     match params.pressure {
@@ -479,7 +483,7 @@ fn build_system(
 /// Lattice superficial velocity: total flow-direction flux over all face layers.
 fn lattice_superficial(sys: &System, flow: usize, x: &[f64]) -> f64 {
     let ua = &x[sys.offset[flow]..sys.offset[flow + 1]];
-    let mut total = linalg::dot(ua, &vec![1.0; ua.len()]);
+    let mut total = linalg::sum(ua);
     let layers = sys.comp_shape[flow][flow];
     if !sys.periodic[flow] {
         // Face 0 (the inlet, not an unknown) carries U_in = 1 over the whole section.
@@ -516,14 +520,33 @@ fn layer_pressure(sys: &System, flow: usize, layer: usize, p: &[f64]) -> f64 {
     }
 }
 
-/// ‖b − K x‖ / ‖b‖.
+/// ‖b − K x‖ / ‖b‖, one block at a time (one block-sized temporary instead of a full vector).
 fn true_residual(sys: &System, x: &[f64]) -> f64 {
-    let mut kx = vec![0.0; x.len()];
-    sys.apply(x, &mut kx);
-    kx.par_iter_mut()
-        .zip(sys.rhs.par_iter())
-        .for_each(|(a, b)| *a = b - *a);
-    linalg::norm(&kx) / linalg::norm(&sys.rhs)
+    let o = sys.offset;
+    let (xu, xp) = x.split_at(o[3]);
+    let mut sq = 0.0;
+    let mut bsq = 0.0;
+    let mut t = Vec::new();
+    let mut block = |b: usize, t: &mut Vec<f64>| {
+        let rhs = &sys.rhs[o[b]..o[b + 1]];
+        t.par_iter_mut()
+            .zip(rhs.par_iter())
+            .for_each(|(a, r)| *a = *r as f64 - *a);
+        sq += linalg::dot(t, t);
+        // Integers: exact in any order.
+        bsq += rhs.iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
+    };
+    for a in 0..3 {
+        t.resize(o[a + 1] - o[a], 0.0);
+        let op = sys.mg[a].fine();
+        op.apply(&xu[o[a]..o[a + 1]], &mut t);
+        sys.add_gradient(a, op, xp, &mut t);
+        block(a, &mut t);
+    }
+    t.resize(o[4] - o[3], 0.0);
+    sys.divergence(xu, xp, &mut t);
+    block(3, &mut t);
+    (sq / bsq).sqrt()
 }
 
 fn validate(request: &FlowRequest<'_>) -> Result<()> {
@@ -625,7 +648,7 @@ fn solve_stokes(
     let info = linalg::minres(
         |v, y| sys.apply(v, y),
         |r, z| sys.precondition(r, z),
-        &sys.rhs,
+        sys.rhs.iter().map(|&v| v as f64).collect(),
         &mut x,
         params.max_iterations,
         |it, xk, rel| {
