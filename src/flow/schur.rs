@@ -27,10 +27,12 @@
 //! [`POISSON_SHIFT`] (2⁻¹⁶, exact in `f32` next to the integer weights, far below the smallest
 //! non-zero eigenvalue ≈ ε(2π/N)² of P for N ≤ 512) so that the coarsest-level Cholesky exists.
 //!
-//! Cost per application: two multigrid cycles on the cell grid (about two thirds of one
-//! velocity-component cycle each way... i.e. less than one velocity cycle in total with a
-//! V-cycle) plus one gradient, one velocity-operator product and one divergence, done one
-//! velocity component at a time so only two cell-sized temporaries are live.
+//! Cost per application: two multigrid cycles on the cell grid (each ≈ 1.4 velocity-component
+//! cycles with the default three sweeps) plus one gradient, one velocity-operator product and
+//! one divergence, done one velocity component at a time so only three cell-sized temporaries
+//! are live — about as much work again as the velocity block, so a MINRES iteration costs
+//! ≈ 2× the identity-preconditioned one and pays off when it saves more than half the
+//! iterations (random packings: 195 → 65 at 64³; dilute SC arrays: 45 → 80, a loss).
 //! All kernels are rayon-parallel over z-planes with a fixed order per output value:
 //! bit-identical for any thread count.
 
@@ -229,15 +231,12 @@ impl Bfbt {
     /// are the fine velocity operators A_a (the same ones [`Bfbt::new`] saw).
     pub fn apply(&self, velocity: [&Stencil; 3], r: &[f64], z: &mut [f64]) {
         let cells = r.len();
-        let mut t: Vec<f64> = r
-            .par_iter()
-            .zip(self.active.par_iter())
-            .map(|(v, &a)| if a { *v } else { 0.0 })
-            .collect();
+        // Inactive cells pass through the cycle unchanged and never enter G (every open face
+        // has two active cells), so r needs no masking.
         let mut q = vec![0.0; cells];
-        self.poisson.precondition(&t, &mut q);
-        // t = Σ_a G_aᵀ A_a G_a q, one component at a time.
-        t.par_iter_mut().for_each(|v| *v = 0.0);
+        self.poisson.precondition(r, &mut q);
+        // z = Σ_a G_aᵀ A_a G_a q, one component at a time (z is the only cell-sized output).
+        z.par_iter_mut().for_each(|v| *v = 0.0);
         let mut u = Vec::new();
         let mut au = Vec::new();
         for (a, op) in velocity.iter().enumerate() {
@@ -251,11 +250,11 @@ impl Bfbt {
             if self.scaled {
                 scale_by_inverse_diagonal(op, &mut au);
             }
-            add_divergence(&self.mac, a, &au, &mut t);
+            add_divergence(&self.mac, a, &au, z);
         }
         drop(u);
         drop(au);
-        self.poisson.precondition(&t, &mut q);
+        self.poisson.precondition(z, &mut q);
         let alpha = self.identity_shift;
         z.par_iter_mut()
             .zip(q.par_iter().zip(r.par_iter()))
