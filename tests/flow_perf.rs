@@ -80,7 +80,7 @@ fn sc_array(n: usize, c: f64) -> VoxelGrid {
 }
 
 /// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
-/// identity | diagonal | bfbt), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
+/// identity | diagonal | bfbt | auto), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
 /// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
 /// overridable for comparisons.
 fn stokes_params_from_env() -> StokesParams {
@@ -89,6 +89,7 @@ fn stokes_params_from_env() -> StokesParams {
         Ok("identity") => p.pressure = PressurePreconditioner::Identity,
         Ok("diagonal") => p.pressure = PressurePreconditioner::Diagonal,
         Ok("bfbt") => p.pressure = PressurePreconditioner::Bfbt,
+        Ok("auto") => p.pressure = PressurePreconditioner::Auto,
         _ => {}
     }
     // "sweeps,cycle_index", e.g. "1,1" for V(1,1).

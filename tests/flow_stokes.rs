@@ -279,24 +279,20 @@ fn zick_homsy_convergence_table() {
     }
 }
 
-/// On a random sphere packing, through the shared transport path: the metrics' Darcy
-/// permeability equals the solver's own, and hydraulic and flux-weighted streamline
-/// tortuosities of the native field agree within 2 %.
-#[test]
-fn random_packing_tortuosities_agree_through_transport_path() {
-    use calsim::metrics::transport::{transport_direction, TransportOptions};
-    let n = 32;
+/// Overlapping spheres of radius `r` voxels at seeded random centres in a periodic N³ box until
+/// `solid_percent` % of the voxels are solid.
+fn random_packing(n: usize, r: f64, solid_percent: usize, seed: u64) -> VoxelGrid {
     let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
-    let mut s = 42u64;
+    let mut s = seed;
     let mut next = || {
         s = s
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
-    let (r, ri) = (4.0f64, 4i64);
+    let ri = r.ceil() as i64;
     let mut solid = 0;
-    while solid < g.len() * 45 / 100 {
+    while solid < g.len() * solid_percent / 100 {
         let c = [next() * n as f64, next() * n as f64, next() * n as f64];
         for dk in -ri..=ri {
             for dj in -ri..=ri {
@@ -317,6 +313,56 @@ fn random_packing_tortuosities_agree_through_transport_path() {
             }
         }
     }
+    g
+}
+
+/// The pressure preconditioner changes the iteration count, not the answer: on a tortuous
+/// random packing BFBt and the identity give the same permeability within the stopping
+/// tolerance, BFBt in less than half the MINRES iterations, and `Auto` picks BFBt there and
+/// the identity on a dilute SC array (where it is the cheaper one).
+#[test]
+fn pressure_preconditioners_agree_and_auto_picks_bfbt_for_tortuous_pores() {
+    use calsim::flow::PressurePreconditioner as P;
+    let g = random_packing(24, 1.5, 50, 7);
+    let fluid = calsim::pore::connected_fluid(&g, Axis::X, [true; 3]);
+    let solve = |pressure: P, g: &VoxelGrid, fluid: &[bool]| {
+        let params = StokesParams {
+            pressure,
+            ..StokesParams::default()
+        };
+        let (field, info) = NativeStokes::new(params)
+            .solve(&request(g, fluid, Axis::X, BoundaryKind::Periodic, 2))
+            .unwrap();
+        assert!(info.converged, "{pressure:?}: {info:?}");
+        let chosen = info.extra["pressure_preconditioner"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        (darcy_permeability(&field), info.iterations, chosen)
+    };
+    let (k_id, it_id, _) = solve(P::Identity, &g, &fluid);
+    let (k_b, it_b, _) = solve(P::Bfbt, &g, &fluid);
+    let (k_auto, it_auto, chosen) = solve(P::Auto, &g, &fluid);
+    eprintln!("random 24³: identity {it_id} it, BFBt {it_b} it, k {k_id:.6e} / {k_b:.6e}");
+    assert!((k_b - k_id).abs() < 2e-5 * k_id, "{k_b} vs {k_id}");
+    assert!(
+        2 * it_b < it_id,
+        "BFBt {it_b} vs identity {it_id} iterations"
+    );
+    assert_eq!((chosen.as_str(), k_auto, it_auto), ("bfbt", k_b, it_b));
+    let (sc, _) = sc_array(24, 0.216, 1e-6);
+    let sc_fluid: Vec<bool> = sc.solid.iter().map(|s| !s).collect();
+    let (_, _, chosen) = solve(P::Auto, &sc, &sc_fluid);
+    assert_eq!(chosen, "identity");
+}
+
+/// On a random sphere packing, through the shared transport path: the metrics' Darcy
+/// permeability equals the solver's own, and hydraulic and flux-weighted streamline
+/// tortuosities of the native field agree within 2 %.
+#[test]
+fn random_packing_tortuosities_agree_through_transport_path() {
+    use calsim::metrics::transport::{transport_direction, TransportOptions};
+    let g = random_packing(32, 4.0, 45, 42);
     let opts = TransportOptions {
         axes: vec![Axis::Z],
         threads: 2,

@@ -73,6 +73,9 @@ pub enum PressurePreconditioner {
     /// BFBt / least-squares commutator, `(GᵀG)⁻¹ GᵀAG (GᵀG)⁻¹` with multigrid pressure
     /// Poisson solves ([`super::schur`]).
     Bfbt,
+    /// BFBt when the domain spans more than [`super::schur::AUTO_DOMAIN_HYDRAULIC_RADII`]
+    /// hydraulic radii (tortuous packings), the identity otherwise (dilute arrays).
+    Auto,
 }
 
 /// Settings of the BFBt pressure preconditioner ([`super::schur::Bfbt`]).
@@ -111,7 +114,7 @@ impl Default for StokesParams {
             max_iterations: 4000,
             check_every: 5,
             edge_wall_coefficient: 1.0,
-            pressure: PressurePreconditioner::Bfbt,
+            pressure: PressurePreconditioner::Auto,
             bfbt: BfbtParams::default(),
             multigrid: MultigridParams::default(),
         }

@@ -44,6 +44,46 @@ use rayon::prelude::*;
 /// Diagonal shift of the pure-Neumann pressure Laplacian (see the module doc).
 pub const POISSON_SHIFT: f32 = 1.0 / 65536.0;
 
+/// [`PressurePreconditioner::Auto`](super::params::PressurePreconditioner::Auto) picks BFBt when
+/// the largest extent of the domain exceeds this many hydraulic radii.
+pub const AUTO_DOMAIN_HYDRAULIC_RADII: f64 = 20.0;
+
+/// Domain extent in hydraulic radii, `max(n) / r_h` with `r_h = fluid cells / fluid–solid
+/// faces` (voxel units, staircase surface). It measures how far apart the Darcy-like
+/// low-frequency and the identity-like high-frequency parts of the Schur complement are:
+/// ≈ 3 and 10 for the Zick & Homsy SC arrays (c = 0.216 and π/6, any N), where the identity
+/// is the cheaper pressure preconditioner, and ≈ 60 for random sphere packings of radius N/20,
+/// where BFBt saves two thirds of the MINRES iterations (docs/performance.md).
+pub fn domain_hydraulic_radii(n: [usize; 3], periodic: [bool; 3], fluid: &[bool]) -> f64 {
+    let idx = |c: [usize; 3]| c[0] + n[0] * (c[1] + n[1] * c[2]);
+    let (mut fluid_cells, mut walls) = (0usize, 0usize);
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let c = [i, j, k];
+                let f = fluid[idx(c)];
+                fluid_cells += f as usize;
+                for a in 0..3 {
+                    let mut q = c;
+                    if q[a] + 1 < n[a] {
+                        q[a] += 1;
+                    } else if periodic[a] && n[a] > 1 {
+                        q[a] = 0;
+                    } else {
+                        continue;
+                    }
+                    walls += (f != fluid[idx(q)]) as usize;
+                }
+            }
+        }
+    }
+    if walls == 0 {
+        return 0.0;
+    }
+    let r_h = fluid_cells as f64 / walls as f64;
+    *n.iter().max().unwrap_or(&1) as f64 / r_h
+}
+
 /// The MAC index geometry the pressure operators need.
 #[derive(Debug, Clone, Copy)]
 struct Mac {
@@ -205,11 +245,7 @@ impl Bfbt {
         velocity: [&Stencil; 3],
         params: &BfbtParams,
     ) -> Self {
-        let comp_shape = [
-            velocity[0].shape,
-            velocity[1].shape,
-            velocity[2].shape,
-        ];
+        let comp_shape = [velocity[0].shape, velocity[1].shape, velocity[2].shape];
         let mac = Mac { n, comp_shape };
         let p = pressure_laplacian(&mac, periodic, velocity, params.scaled);
         let active = p.active.clone();

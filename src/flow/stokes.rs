@@ -59,7 +59,7 @@ use super::linalg::{self, Control};
 use super::multigrid::Multigrid;
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
-use super::schur::Bfbt;
+use super::schur::{self, Bfbt};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
 };
@@ -455,8 +455,22 @@ fn build_system(
         }
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
-    match params.pressure {
-        PressurePreconditioner::Identity => sys.p_scale = vec![1.0; sys.cells()],
+    let pressure = match params.pressure {
+        PressurePreconditioner::Auto => {
+            if schur::domain_hydraulic_radii(n, periodic, &sys.fluid)
+                > schur::AUTO_DOMAIN_HYDRAULIC_RADII
+            {
+                PressurePreconditioner::Bfbt
+            } else {
+                PressurePreconditioner::Identity
+            }
+        }
+        p => p,
+    };
+    match pressure {
+        PressurePreconditioner::Auto | PressurePreconditioner::Identity => {
+            sys.p_scale = vec![1.0; sys.cells()]
+        }
         PressurePreconditioner::Diagonal => sys.p_scale = schur_diagonal(&sys),
         PressurePreconditioner::Bfbt => {
             sys.bfbt = Some(Bfbt::new(n, periodic, sys.velocity_ops(), &params.bfbt));
@@ -788,6 +802,17 @@ fn solve_stokes(
     extra.insert(
         "method".into(),
         "MAC finite volumes, MINRES + aggregation-multigrid W-cycle, f64".into(),
+    );
+    extra.insert(
+        "pressure_preconditioner".into(),
+        if sys.bfbt.is_some() {
+            "bfbt"
+        } else if params.pressure == PressurePreconditioner::Diagonal {
+            "diagonal"
+        } else {
+            "identity"
+        }
+        .into(),
     );
     extra.insert("multigrid_levels".into(), (sys.mg[0].depth() as u64).into());
     extra.insert("setup_s".into(), setup_s.into());
