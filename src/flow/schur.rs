@@ -343,9 +343,9 @@ mod tests {
         };
         let p: Vec<f64> = (0..cells).map(|_| rnd()).collect();
         let u: Vec<f64> = (0..cells).map(|_| rnd()).collect();
-        for a in 0..3 {
+        for (a, op) in ops.iter().enumerate() {
             let mut gp = vec![0.0; cells];
-            gradient(&mac, a, &ops[a].active, &p, &mut gp);
+            gradient(&mac, a, &op.active, &p, &mut gp);
             let mut gtu = vec![0.0; cells];
             add_divergence(&mac, a, &u, &mut gtu);
             let l: f64 = gp.iter().zip(&u).map(|(x, y)| x * y).sum();
@@ -357,9 +357,9 @@ mod tests {
         let mut pp = vec![0.0; cells];
         lap.apply(&p, &mut pp);
         let mut gtg = vec![0.0; cells];
-        for a in 0..3 {
+        for (a, op) in ops.iter().enumerate() {
             let mut gp = vec![0.0; cells];
-            gradient(&mac, a, &ops[a].active, &p, &mut gp);
+            gradient(&mac, a, &op.active, &p, &mut gp);
             add_divergence(&mac, a, &gp, &mut gtg);
         }
         for c in 0..cells {
