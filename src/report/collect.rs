@@ -176,6 +176,12 @@ const PART_PARTICLES: usize = 0;
 const PART_PLATES: usize = 1;
 const PART_PORE: usize = 2;
 const PART_FLOW_X: usize = 3;
+/// Streamlines of the x, y, z flow: parts 6, 7, 8.
+const PART_STREAMLINES_X: usize = 6;
+/// Streamlines per flow field written for ParaView: a flux-weighted subset of
+/// the seeds the streamline tortuosity averages over (enough to see the paths,
+/// small enough that the `.vtp` stays a few hundred kB).
+pub const STREAMLINES_PER_FIELD: usize = 200;
 
 /// Write the VTK files of one run into `dir`; returns their paths (the `.pvd` last).
 pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> {
@@ -204,7 +210,9 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
         }
         if let (Some(npy), Some(ps)) = (&d.solid_npy, &d.pore) {
             make_dir()?;
-            let (shape, mask) = read_solid_npy(npy)?;
+            let grid = crate::workflow::engines::read_solid_npy(npy, ps.voxel_size_m)?;
+            let mask: Vec<u8> = grid.solid.iter().map(|&b| u8::from(b)).collect();
+            let shape = grid.shape;
             // The pore image covers the bed from the bottom plate upwards.
             let origin = [
                 0.0,
@@ -232,6 +240,14 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
                 part: PART_FLOW_X + axis.index(),
                 file: f,
             });
+            let f = format!("streamlines-{}-{}.vtp", d.label, axis.name());
+            vtk::write_field_streamlines(&field, STREAMLINES_PER_FIELD, &dir.join(&f))?;
+            paths.push(dir.join(&f));
+            entries.push(PvdEntry {
+                time: d.degree_pct,
+                part: PART_STREAMLINES_X + axis.index(),
+                file: f,
+            });
         }
     }
     if !entries.is_empty() {
@@ -248,25 +264,13 @@ fn read_field(path: &Path) -> Result<FlowField> {
         .map_err(|e| Error::input(path, format!("cannot parse as FlowField: {e}")))
 }
 
-/// Read `pore/<deg>/solid.npy` (u8, numpy C order, axis 0 = x) into x-fastest order.
-pub fn read_solid_npy(path: &Path) -> Result<([usize; 3], Vec<u8>)> {
-    let a: ndarray::Array3<u8> = ndarray_npy::read_npy(path).map_err(|e| {
-        Error::input(
-            path,
-            format!("cannot read as a 3-D u8 .npy solid mask: {e}"),
-        )
-    })?;
-    let (nx, ny, nz) = a.dim();
-    let mut out = vec![0u8; nx * ny * nz];
-    for ((i, j, k), v) in a.indexed_iter() {
-        out[i + nx * (j + ny * k)] = *v;
-    }
-    Ok(([nx, ny, nz], out))
-}
-
 /// Axis for a `.pvd` part index (for readers of the collection).
 pub fn part_axis(part: usize) -> Option<Axis> {
-    part.checked_sub(PART_FLOW_X).and_then(Axis::from_index)
+    match part {
+        PART_FLOW_X..PART_STREAMLINES_X => Axis::from_index(part - PART_FLOW_X),
+        PART_STREAMLINES_X.. => Axis::from_index(part - PART_STREAMLINES_X),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -285,5 +289,7 @@ mod tests {
         assert_eq!(sanitize(""), "run");
         assert_eq!(part_axis(PART_FLOW_X + 2), Some(Axis::Z));
         assert_eq!(part_axis(PART_PORE), None);
+        assert_eq!(part_axis(PART_STREAMLINES_X + 1), Some(Axis::Y));
+        assert_eq!(part_axis(PART_STREAMLINES_X + 3), None);
     }
 }
