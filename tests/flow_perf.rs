@@ -1,6 +1,9 @@
 //! Wall time of the native solvers on random-sphere images (not a CI test: run by hand, see
 //! docs/performance.md):
-//! `CALSIM_PERF_N=256 /usr/bin/time -v cargo test --test flow_perf -- --ignored --nocapture`
+//! `CALSIM_PERF_N=128 CALSIM_PERF_AXES=x cargo test --test flow_perf random_sphere_image_all_directions -- --ignored --nocapture`
+//! (peak memory: `/usr/bin/time -v` on the test binary under `target/debug/deps/`, not on
+//! cargo). `CALSIM_PERF_SC=c` swaps the random packing for an SC array of solid fraction c;
+//! see [`stokes_params_from_env`] for the solver-setting variables.
 
 use calsim::flow::{
     darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes, PressurePreconditioner,

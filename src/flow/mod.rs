@@ -3,7 +3,7 @@
 //! - [`stokes`]: [`NativeStokes`], the MAC finite-volume creeping-flow solver behind the
 //!   [`crate::model::FlowSolver`] trait (name "native"): periodic (body force) and
 //!   inlet-outlet (reservoirs) boundary conditions; MINRES with a multigrid block
-//!   preconditioner. [`darcy_permeability`] reads K from a field it produced.
+//!   preconditioner (identity or BFBt pressure block). [`darcy_permeability`] reads K from a field it produced.
 //! - [`diffusion`]: [`tortuosity_factor`], the diffusive tortuosity factor τ_f
 //!   (TauFactor convention, D_eff = D ε / τ_f), multigrid-preconditioned CG, and
 //!   [`effective_transport`] (seed eq. 23–24).
@@ -13,7 +13,8 @@
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`params`]: `…Params` / `…Info` structs.
 //!
-//! Everything is `f64` arithmetic (operator weights stored as exact `f32` integers), rayon
+//! Everything is `f64` arithmetic (operator weights stored as exact `f32` integers, except the
+//! optional scaled BFBt, whose `f32`-rounded weights only enter a preconditioner), rayon
 //! parallel, and bit-identical for any number of threads.
 
 pub mod diffusion;

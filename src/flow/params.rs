@@ -55,6 +55,9 @@ pub struct StokesParams {
     /// docs/validation.md). Faces with both cells solid always use 2 (wall at h/2).
     pub edge_wall_coefficient: f64,
     /// Approximation of the pressure Schur complement used in the block preconditioner.
+    /// Default `Auto`: on the 128³ random packing BFBt took 80 MINRES iterations and
+    /// 107 CPU s against 245 and 180 for the identity; on the dilute SC arrays the identity
+    /// is ≈ 3× cheaper (docs/performance.md).
     pub pressure: PressurePreconditioner,
     /// Settings of [`PressurePreconditioner::Bfbt`].
     pub bfbt: BfbtParams,

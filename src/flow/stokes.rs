@@ -13,19 +13,24 @@
 //! The discrete system is the symmetric saddle-point problem
 //! `[A G; Gᵀ 0] [u; p] = [f; h]` (A the MAC vector Laplacian, G the pressure gradient).
 //! It is solved by preconditioned MINRES with the block-diagonal preconditioner
-//! `diag(M_A⁻¹, I)`: `M_A⁻¹` is one W-cycle of a geometric-aggregation multigrid per velocity
-//! component (A is block-diagonal by component, see [`super::multigrid`]) and the identity is
-//! spectrally equivalent to the Schur complement GᵀA⁻¹G of a MAC discretisation. Compared with
-//! the alternatives on 2 cores:
+//! `diag(M_A⁻¹, M_S⁻¹)`: `M_A⁻¹` is one W-cycle of a geometric-aggregation multigrid per
+//! velocity component (A is block-diagonal by component, see [`super::multigrid`]) and
+//! `M_S⁻¹` approximates the inverse Schur complement (GᵀA⁻¹G)⁻¹, chosen by
+//! [`StokesParams::pressure`]: the identity (exact in open periodic space, right for dilute
+//! arrays) or BFBt ([`super::schur`], for tortuous pores, where S behaves like a Darcy
+//! operator at low frequencies); `Auto` picks by the domain size in hydraulic radii.
+//! Compared with the alternatives on 2 cores:
 //!
 //! - a SIMPLE/PISO or artificial-compressibility iteration (what simpleFoam does) needs
 //!   thousands of sweeps whose count grows with N², and lattice Boltzmann needs ~N²/ν time
 //!   steps of 19 populations per voxel;
 //! - Uzawa with inner solves nests two iterations;
 //! - MINRES with a multigrid block preconditioner needs a nearly N-independent number of
-//!   iterations (each ≈ one W-cycle per component plus one operator product), keeps only
-//!   eight solution-sized vectors, and is matrix-free: the operators are 7-point stencils
-//!   with `f32` integer weights, all arithmetic in `f64`.
+//!   iterations (each ≈ one W-cycle per component, two pressure-Poisson cycles with BFBt,
+//!   plus one operator product), keeps six work vectors besides the solution (see
+//!   [`linalg::minres`]), and is matrix-free: the operators are 7-point stencils with `f32`
+//!   integer weights, all arithmetic in `f64`; the right-hand side (small integers) is
+//!   stored as `f32`.
 //!
 //! Every kernel is rayon-parallel over z-planes and every reduction sums fixed 4096-element
 //! chunks in order, so results are bit-identical for any thread count.
