@@ -219,15 +219,25 @@ fn results_are_bit_identical_for_1_and_2_threads() {
         *v = (s >> 40) % 100 < 30;
     }
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
-    for bc in [BoundaryKind::Periodic, BoundaryKind::InletOutlet] {
-        let (f1, i1) = NativeStokes::default()
-            .solve(&request(&g, &fluid, Axis::Y, bc, 1))
-            .unwrap();
-        let (f2, i2) = NativeStokes::default()
-            .solve(&request(&g, &fluid, Axis::Y, bc, 2))
-            .unwrap();
-        assert_eq!(i1.iterations, i2.iterations);
-        assert!(f1 == f2, "{bc:?}: fields differ between 1 and 2 threads");
+    // White-noise solid: the default (Auto) picks BFBt; the identity is checked as well.
+    for (pressure, name) in [
+        (calsim::flow::PressurePreconditioner::Auto, "bfbt"),
+        (calsim::flow::PressurePreconditioner::Identity, "identity"),
+    ] {
+        let solver = NativeStokes::new(StokesParams {
+            pressure,
+            ..StokesParams::default()
+        });
+        for bc in [BoundaryKind::Periodic, BoundaryKind::InletOutlet] {
+            let (f1, i1) = solver.solve(&request(&g, &fluid, Axis::Y, bc, 1)).unwrap();
+            let (f2, i2) = solver.solve(&request(&g, &fluid, Axis::Y, bc, 2)).unwrap();
+            assert_eq!(i1.iterations, i2.iterations);
+            assert_eq!(i1.extra["pressure_preconditioner"], name);
+            assert!(
+                f1 == f2,
+                "{bc:?}, {name}: fields differ between 1 and 2 threads"
+            );
+        }
     }
 }
 
