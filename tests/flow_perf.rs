@@ -1,8 +1,14 @@
 //! Wall time of the native solvers on random-sphere images (not a CI test: run by hand, see
 //! docs/performance.md):
-//! `CALSIM_PERF_N=256 /usr/bin/time -v cargo test --test flow_perf -- --ignored --nocapture`
+//! `CALSIM_PERF_N=128 CALSIM_PERF_AXES=x cargo test --test flow_perf random_sphere_image_all_directions -- --ignored --nocapture`
+//! (peak memory: `/usr/bin/time -v` on the test binary under `target/debug/deps/`, not on
+//! cargo). `CALSIM_PERF_SC=c` swaps the random packing for an SC array of solid fraction c;
+//! see [`stokes_params_from_env`] for the solver-setting variables.
 
-use calsim::flow::{darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes};
+use calsim::flow::{
+    darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes, PressurePreconditioner,
+    StokesParams,
+};
 use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolver, VoxelGrid};
 use std::time::Instant;
 
@@ -57,6 +63,80 @@ fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
     g
 }
 
+/// One sphere of solid fraction `c` centred in an N³ periodic cell (as in tests/flow_stokes.rs).
+fn sc_array(n: usize, c: f64) -> VoxelGrid {
+    let a = (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * n as f64;
+    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
+    let m = n as f64 / 2.0;
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let d2 = (i as f64 + 0.5 - m).powi(2)
+                    + (j as f64 + 0.5 - m).powi(2)
+                    + (k as f64 + 0.5 - m).powi(2);
+                let idx = g.index(i, j, k);
+                g.solid[idx] = d2 <= a * a;
+            }
+        }
+    }
+    g
+}
+
+/// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
+/// identity | diagonal | bfbt | auto), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
+/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
+/// overridable for comparisons.
+fn stokes_params_from_env() -> StokesParams {
+    let mut p = StokesParams::default();
+    match std::env::var("CALSIM_PERF_PRESSURE").as_deref() {
+        Ok("identity") => p.pressure = PressurePreconditioner::Identity,
+        Ok("diagonal") => p.pressure = PressurePreconditioner::Diagonal,
+        Ok("bfbt") => p.pressure = PressurePreconditioner::Bfbt,
+        Ok("auto") => p.pressure = PressurePreconditioner::Auto,
+        _ => {}
+    }
+    // "sweeps,cycle_index", e.g. "1,1" for V(1,1).
+    let mg = |name: &str, m: &mut calsim::flow::MultigridParams| {
+        if let Ok(v) = std::env::var(name) {
+            let f: Vec<usize> = v.split(',').filter_map(|x| x.parse().ok()).collect();
+            if let [s, c] = f[..] {
+                m.smoothing_sweeps = s;
+                m.cycle_index = c;
+            }
+        }
+    };
+    mg("CALSIM_PERF_MG", &mut p.multigrid);
+    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.multigrid.coarse_scale = c;
+    }
+    if let Some(c) = std::env::var("CALSIM_PERF_CS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.multigrid.coarse_scale = c;
+    }
+    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CYCLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.multigrid.cycles = c;
+    }
+    if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
+        p.bfbt.scaled = v == "1";
+    }
+    mg("CALSIM_PERF_BFBT_MG", &mut p.bfbt.multigrid);
+    if let Some(a) = std::env::var("CALSIM_PERF_BFBT_SHIFT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.identity_shift = a;
+    }
+    p
+}
+
 #[test]
 #[ignore]
 fn random_sphere_image_all_directions() {
@@ -69,8 +149,17 @@ fn random_sphere_image_all_directions() {
         .split(',')
         .filter_map(Axis::parse)
         .collect();
+    let params = stokes_params_from_env();
+    println!("Stokes settings: {params:?}");
     let t0 = Instant::now();
-    let g = random_spheres(n, n as f64 / 20.0, 0.5, 42);
+    // CALSIM_PERF_SC=c: one sphere of solid fraction c per N³ cell instead (simple cubic array).
+    let g = match std::env::var("CALSIM_PERF_SC")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+    {
+        Some(c) => sc_array(n, c),
+        None => random_spheres(n, n as f64 / 20.0, 0.5, 42),
+    };
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     println!(
         "image {n}^3, porosity {:.4}, built in {:.1} s",
@@ -92,7 +181,7 @@ fn random_sphere_image_all_directions() {
             threads: 2,
         };
         let c0 = cpu_seconds();
-        let (field, info) = NativeStokes::default().solve(&req).unwrap();
+        let (field, info) = NativeStokes::new(params.clone()).solve(&req).unwrap();
         let c1 = cpu_seconds();
         let k = darcy_permeability(&field);
         drop(field);

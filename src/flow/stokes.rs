@@ -13,19 +13,24 @@
 //! The discrete system is the symmetric saddle-point problem
 //! `[A G; Gᵀ 0] [u; p] = [f; h]` (A the MAC vector Laplacian, G the pressure gradient).
 //! It is solved by preconditioned MINRES with the block-diagonal preconditioner
-//! `diag(M_A⁻¹, I)`: `M_A⁻¹` is one W-cycle of a geometric-aggregation multigrid per velocity
-//! component (A is block-diagonal by component, see [`super::multigrid`]) and the identity is
-//! spectrally equivalent to the Schur complement GᵀA⁻¹G of a MAC discretisation. Compared with
-//! the alternatives on 2 cores:
+//! `diag(M_A⁻¹, M_S⁻¹)`: `M_A⁻¹` is one W-cycle of a geometric-aggregation multigrid per
+//! velocity component (A is block-diagonal by component, see [`super::multigrid`]) and
+//! `M_S⁻¹` approximates the inverse Schur complement (GᵀA⁻¹G)⁻¹, chosen by
+//! [`StokesParams::pressure`]: the identity (exact in open periodic space, right for dilute
+//! arrays) or BFBt ([`super::schur`], for tortuous pores, where S behaves like a Darcy
+//! operator at low frequencies); `Auto` picks by the domain size in hydraulic radii.
+//! Compared with the alternatives on 2 cores:
 //!
 //! - a SIMPLE/PISO or artificial-compressibility iteration (what simpleFoam does) needs
 //!   thousands of sweeps whose count grows with N², and lattice Boltzmann needs ~N²/ν time
 //!   steps of 19 populations per voxel;
 //! - Uzawa with inner solves nests two iterations;
 //! - MINRES with a multigrid block preconditioner needs a nearly N-independent number of
-//!   iterations (each ≈ one W-cycle per component plus one operator product), keeps only
-//!   eight solution-sized vectors, and is matrix-free: the operators are 7-point stencils
-//!   with `f32` integer weights, all arithmetic in `f64`.
+//!   iterations (each ≈ one W-cycle per component, two pressure-Poisson cycles with BFBt,
+//!   plus one operator product), keeps six work vectors besides the solution (see
+//!   [`linalg::minres`]), and is matrix-free: the operators are 7-point stencils with `f32`
+//!   integer weights, all arithmetic in `f64`; the right-hand side (small integers) is
+//!   stored as `f32`.
 //!
 //! Every kernel is rayon-parallel over z-planes and every reduction sums fixed 4096-element
 //! chunks in order, so results are bit-identical for any thread count.
@@ -58,7 +63,8 @@
 use super::linalg::{self, Control};
 use super::multigrid::Multigrid;
 use super::operators::Stencil;
-use super::params::StokesParams;
+use super::params::{PressurePreconditioner, StokesParams};
+use super::schur::{self, Bfbt};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
 };
@@ -125,9 +131,14 @@ struct System {
     /// Offsets of u0, u1, u2, p in the flat saddle-point vector; `offset[4]` is its length.
     offset: [usize; 5],
     mg: Vec<Multigrid>,
-    rhs: Vec<f64>,
-    /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]).
+    /// Right-hand side; its entries are small integers (0, ±1, 2), exact in `f32`, which
+    /// halves its memory.
+    rhs: Vec<f32>,
+    /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]);
+    /// empty when [`System::bfbt`] is used instead.
     p_scale: Vec<f64>,
+    /// The BFBt pressure preconditioner ([`PressurePreconditioner::Bfbt`]).
+    bfbt: Option<Bfbt>,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -251,10 +262,18 @@ impl System {
         for a in 0..3 {
             self.mg[a].precondition(&r[o[a]..o[a + 1]], &mut z[o[a]..o[a + 1]]);
         }
+        if let Some(b) = &self.bfbt {
+            b.apply(self.velocity_ops(), &r[o[3]..], &mut z[o[3]..]);
+            return;
+        }
         z[o[3]..]
             .par_iter_mut()
             .zip(r[o[3]..].par_iter().zip(self.p_scale.par_iter()))
             .for_each(|(zi, (ri, si))| *zi = ri * si);
+    }
+
+    fn velocity_ops(&self) -> [&Stencil; 3] {
+        [self.mg[0].fine(), self.mg[1].fine(), self.mg[2].fine()]
     }
 }
 
@@ -346,8 +365,9 @@ fn build_system(
         comp_shape,
         offset,
         mg: Vec::new(),
-        rhs: vec![0.0; offset[4]],
+        rhs: vec![0.0f32; offset[4]],
         p_scale: Vec::new(),
+        bfbt: None,
     };
 
     // Dirichlet inlet value of a closed face (1 in lattice units on the inlet plane).
@@ -435,14 +455,32 @@ fn build_system(
                 }
             }
         }
-        sys.rhs[offset[a]..offset[a + 1]].copy_from_slice(&rhs_a);
+        for (d, v) in sys.rhs[offset[a]..offset[a + 1]].iter_mut().zip(&rhs_a) {
+            *d = *v as f32;
+        }
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
-    sys.p_scale = if params.schur_diagonal {
-        schur_diagonal(&sys)
-    } else {
-        vec![1.0; sys.cells()]
+    let pressure = match params.pressure {
+        PressurePreconditioner::Auto => {
+            if schur::domain_hydraulic_radii(n, periodic, &sys.fluid)
+                > schur::AUTO_DOMAIN_HYDRAULIC_RADII
+            {
+                PressurePreconditioner::Bfbt
+            } else {
+                PressurePreconditioner::Identity
+            }
+        }
+        p => p,
     };
+    match pressure {
+        PressurePreconditioner::Auto | PressurePreconditioner::Identity => {
+            sys.p_scale = vec![1.0; sys.cells()]
+        }
+        PressurePreconditioner::Diagonal => sys.p_scale = schur_diagonal(&sys),
+        PressurePreconditioner::Bfbt => {
+            sys.bfbt = Some(Bfbt::new(n, periodic, sys.velocity_ops(), &params.bfbt));
+        }
+    }
     if boundary == BoundaryKind::InletOutlet {
         // Continuity of the first cell layer: Gᵀu + (inlet flux) = 0 ⇒ rhs = −U_in.
         let po = offset[3];
@@ -464,7 +502,7 @@ fn build_system(
 /// Lattice superficial velocity: total flow-direction flux over all face layers.
 fn lattice_superficial(sys: &System, flow: usize, x: &[f64]) -> f64 {
     let ua = &x[sys.offset[flow]..sys.offset[flow + 1]];
-    let mut total = linalg::dot(ua, &vec![1.0; ua.len()]);
+    let mut total = linalg::sum(ua);
     let layers = sys.comp_shape[flow][flow];
     if !sys.periodic[flow] {
         // Face 0 (the inlet, not an unknown) carries U_in = 1 over the whole section.
@@ -501,14 +539,33 @@ fn layer_pressure(sys: &System, flow: usize, layer: usize, p: &[f64]) -> f64 {
     }
 }
 
-/// ‖b − K x‖ / ‖b‖.
+/// ‖b − K x‖ / ‖b‖, one block at a time (one block-sized temporary instead of a full vector).
 fn true_residual(sys: &System, x: &[f64]) -> f64 {
-    let mut kx = vec![0.0; x.len()];
-    sys.apply(x, &mut kx);
-    kx.par_iter_mut()
-        .zip(sys.rhs.par_iter())
-        .for_each(|(a, b)| *a = b - *a);
-    linalg::norm(&kx) / linalg::norm(&sys.rhs)
+    let o = sys.offset;
+    let (xu, xp) = x.split_at(o[3]);
+    let mut sq = 0.0;
+    let mut bsq = 0.0;
+    let mut t = Vec::new();
+    let mut block = |b: usize, t: &mut Vec<f64>| {
+        let rhs = &sys.rhs[o[b]..o[b + 1]];
+        t.par_iter_mut()
+            .zip(rhs.par_iter())
+            .for_each(|(a, r)| *a = *r as f64 - *a);
+        sq += linalg::dot(t, t);
+        // Integers: exact in any order.
+        bsq += rhs.iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
+    };
+    for a in 0..3 {
+        t.resize(o[a + 1] - o[a], 0.0);
+        let op = sys.mg[a].fine();
+        op.apply(&xu[o[a]..o[a + 1]], &mut t);
+        sys.add_gradient(a, op, xp, &mut t);
+        block(a, &mut t);
+    }
+    t.resize(o[4] - o[3], 0.0);
+    sys.divergence(xu, xp, &mut t);
+    block(3, &mut t);
+    (sq / bsq).sqrt()
 }
 
 fn validate(request: &FlowRequest<'_>) -> Result<()> {
@@ -610,7 +667,7 @@ fn solve_stokes(
     let info = linalg::minres(
         |v, y| sys.apply(v, y),
         |r, z| sys.precondition(r, z),
-        &sys.rhs,
+        sys.rhs.iter().map(|&v| v as f64).collect(),
         &mut x,
         params.max_iterations,
         |it, xk, rel| {
@@ -755,6 +812,17 @@ fn solve_stokes(
     extra.insert(
         "method".into(),
         "MAC finite volumes, MINRES + aggregation-multigrid W-cycle, f64".into(),
+    );
+    extra.insert(
+        "pressure_preconditioner".into(),
+        if sys.bfbt.is_some() {
+            "bfbt"
+        } else if params.pressure == PressurePreconditioner::Diagonal {
+            "diagonal"
+        } else {
+            "identity"
+        }
+        .into(),
     );
     extra.insert("multigrid_levels".into(), (sys.mg[0].depth() as u64).into());
     extra.insert("setup_s".into(), setup_s.into());
