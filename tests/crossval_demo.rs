@@ -1,0 +1,110 @@
+//! `calsim crossval` on the built-in demo with both engines (issue 7): the
+//! native run, then LIGGGHTS on the same settled bed and OpenFOAM on the same
+//! pore voxels, each comparison against its documented tolerance
+//! (`report::crossval` module doc). Needs LIGGGHTS and OpenFOAM: skips with a
+//! reason when either is missing, fails under `CALSIM_REQUIRE_EXTERNAL=1`.
+//!
+//! What is expected, and why: the DEM part (like for like) passes — porosity
+//! everywhere and the jammed 30 % pressure judged; the 10 and 20 % pressures
+//! of so small a bed may be "not judged" (native self-spread above the
+//! tolerance, `docs/dem.md`) — and the streamline tortuosities pass. The permeability does not reach the 2 % engine agreement
+//! at the demo's 10 voxels per particle diameter: the native MAC scheme and
+//! OpenFOAM's collocated scheme differ at throats one or two voxels wide
+//! (measured and explained in `docs/validation-openfoam.md`, "Native vs
+//! OpenFOAM on the demo packing": native higher by 2–5 % along x, y and
+//! 13–16 % along z, halving per halving of the voxel). This test pins that
+//! state: crossval exits 3 naming only permeability rows, native above
+//! OpenFOAM in each, by less than 25 %, and prints the resolution note; once
+//! the gap closes it expects exit 0.
+
+use calsim::engine::tools::require_or_skip;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn calsim(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(cwd)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+#[test]
+fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {
+    let test = "crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned";
+    if require_or_skip("liggghts", test).is_none() || require_or_skip("openfoam", test).is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let demo = calsim(&["demo", "-o", "demo", "--quiet"], d);
+    assert!(demo.status.success(), "{}", text(&demo));
+
+    let cv = calsim(&["crossval", "demo/run", "--json"], d);
+    let out = String::from_utf8_lossy(&cv.stdout).into_owned();
+    let v: serde_json::Value = serde_json::from_str(&out)
+        .unwrap_or_else(|e| panic!("crossval --json is not JSON ({e}):\n{}", text(&cv)));
+    let tables = v["tables"].as_array().expect("tables");
+    let parts: Vec<&str> = tables.iter().filter_map(|t| t["part"].as_str()).collect();
+    assert_eq!(parts, ["dem", "flow"], "{out}");
+    for t in tables {
+        let rows = t["table"]["rows"].as_array().expect("rows");
+        assert!(!rows.is_empty(), "{out}");
+        // Every row names its tolerance and both values.
+        for r in rows {
+            assert!(r["native"].is_number() && r["external"].is_number(), "{r}");
+        }
+    }
+    // The flow part compares permeability and streamline tortuosity in x, y, z at every degree.
+    let flow_rows = tables[1]["table"]["rows"].as_array().unwrap();
+    assert_eq!(flow_rows.len(), 4 * 3 * 2, "{out}");
+    // DEM part: every row passes, or (pressure only) is not judged because the
+    // native engine's own self-spread exceeds the tolerance on this 30-sphere bed;
+    // porosity and the jammed 30 % pressure are always judged.
+    let dem_rows = tables[0]["table"]["rows"].as_array().unwrap();
+    assert_eq!(tables[0]["pass"], true, "{out}");
+    for r in dem_rows {
+        let judged_only = r["quantity"] == "porosity" || r["degree_pct"] == 30.0;
+        if judged_only {
+            assert_eq!(r["pass"], true, "DEM row beyond tolerance: {r}");
+        } else {
+            assert!(r["pass"] == true || r["unresolvable"] == true, "{r}");
+        }
+    }
+    // Flow part: τ passes everywhere; K is native-high by less than 25 %.
+    for r in flow_rows {
+        let q = r["quantity"].as_str().unwrap();
+        match q {
+            "tortuosity_streamline" => assert_eq!(r["pass"], true, "{r}"),
+            "permeability_m2" => {
+                let (n, e) = (
+                    r["native"].as_f64().unwrap(),
+                    r["external"].as_f64().unwrap(),
+                );
+                assert!(n > e && n / e - 1.0 < 0.25, "{r}");
+            }
+            other => panic!("unexpected flow quantity {other}"),
+        }
+    }
+    let k_fail = flow_rows.iter().any(|r| r["pass"] == false);
+    let expected = if k_fail { 3 } else { 0 };
+    assert_eq!(cv.status.code(), Some(expected), "{}", text(&cv));
+    if k_fail {
+        let notes = v["notes"].as_array().expect("notes");
+        assert!(
+            notes.iter().any(|n| n
+                .as_str()
+                .unwrap_or("")
+                .contains("voxels per particle diameter")),
+            "{out}"
+        );
+    }
+}
