@@ -1,8 +1,8 @@
 //! Archive → verify → reproduce on a real native run: the re-run from the
 //! archived inputs is bit-identical; a flipped byte makes verify exit 3 naming the file.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::*;
 
 const TINY: &str = r#"schema = 1
 name = "tiny-archive"
@@ -22,22 +22,6 @@ degrees_pct = [0, 20]
 [flow]
 directions = ["x"]
 "#;
-
-fn calsim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_calsim"))
-        .current_dir(cwd)
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 #[test]
 fn archive_verify_reproduce_round_trip() {

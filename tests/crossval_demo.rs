@@ -4,38 +4,24 @@
 //! (`report::crossval` module doc). Needs LIGGGHTS and OpenFOAM: skips with a
 //! reason when either is missing, fails under `CALSIM_REQUIRE_EXTERNAL=1`.
 //!
-//! What is expected, and why: the DEM part (like for like) passes — porosity
-//! everywhere and the jammed 30 % pressure judged; the 10 and 20 % pressures
-//! of so small a bed may be "not judged" (native self-spread above the
-//! tolerance, `docs/dem.md`) — and the streamline tortuosities pass. The permeability does not reach the 2 % engine agreement
-//! at the demo's 10 voxels per particle diameter: the native MAC scheme and
-//! OpenFOAM's collocated scheme differ at throats one or two voxels wide
-//! (measured and explained in `docs/validation-openfoam.md`, "Native vs
-//! OpenFOAM on the demo packing": native higher by 2–5 % along x, y and
-//! 13–16 % along z, halving per halving of the voxel). This test pins that
-//! state: crossval exits 3 naming only permeability rows, native above
-//! OpenFOAM in each, by less than 25 %, and prints the resolution note; once
-//! the gap closes it expects exit 0.
+//! What is expected, and why:
+//! - the DEM part (like for like) passes: porosity everywhere and the jammed
+//!   30 % pressure are judged; the 10 and 20 % pressures of so small a bed may be
+//!   "not judged" (native self-spread above the tolerance, `docs/dem.md`);
+//! - the streamline tortuosities pass;
+//! - the permeability does not reach the 2 % engine agreement at the demo's 10
+//!   voxels per particle diameter: the native MAC scheme and OpenFOAM's
+//!   collocated scheme differ at throats one or two voxels wide (measured and
+//!   explained in `docs/validation-openfoam.md`, "Native vs OpenFOAM on the demo
+//!   packing": native higher by 2–5 % along x, y and 13–16 % along z, halving per
+//!   halving of the voxel). The test pins that state: crossval exits 3 naming only
+//!   permeability rows, native above OpenFOAM in each by less than 25 %, and prints
+//!   the resolution note; once the gap closes it expects exit 0.
+
+mod common;
+use common::*;
 
 use calsim::engine::tools::require_or_skip;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn calsim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_calsim"))
-        .current_dir(cwd)
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 #[test]
 fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {

@@ -2,6 +2,9 @@
 //! engines on a tiny bed: skip-if-current, a changed input re-runs exactly its
 //! dependants, `--force`, the lock, status, and resuming after `kill -9`.
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -29,14 +32,6 @@ directions = ["x", "z"]
 [cell]
 engine = "none"
 "#;
-
-fn calsim(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_calsim"))
-        .current_dir(cwd)
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn ok(out: &Output) -> String {
     let stdout = String::from_utf8_lossy(&out.stdout).to_string();
