@@ -124,17 +124,20 @@ fn liggghts_ellipsoid_bed_calenders() {
         count: 8,
     }];
     p.box_side_m = 16e-6;
-    // As `from_case` does: the smallest sub-sphere (2.7 µm radius) sets the step.
-    // The 8 µm body's step (6.8e-11 s) lost atoms between 20 and 30 %.
-    p.timestep_s = liggghts::params::auto_timestep(2.0 * p.min_sphere_radius_m().unwrap());
+    // As `from_case` does: half the auto step of the smallest sub-sphere
+    // (2.7 µm radius → 2.1e-11 s). At the full sub-sphere step (4.1e-11 s) this
+    // bed lost atoms between 20 and 30 % (docs/liggghts.md).
+    p.timestep_s = p.auto_timestep_s().unwrap();
+    assert_eq!(
+        p.timestep_s,
+        liggghts::params::clump_timestep(2.0 * p.min_sphere_radius_m().unwrap())
+    );
     fast(&mut p);
     // Bounding spheres hold 2.25x the ellipsoid volume: insert them denser.
     p.insertion_solid_fraction = 0.3;
     p.insertion_speed_m_s = 3.0;
-    p.max_settle_steps = 400_000;
-    // A bed 2-3 clumps thick explodes between 20 and 30 % in LIGGGHTS (plate force
-    // from ~1 N to >1e3 N within 2000 steps, then lost atoms; see docs/liggghts.md):
-    // this test stops at 20 %.
-    p.degrees_pct = vec![0.0, 10.0, 20.0];
+    // Half the step needs twice the settling steps (400 000 left the bed loose).
+    p.max_settle_steps = 800_000;
+    p.degrees_pct = vec![0.0, 10.0, 20.0, 30.0];
     check("liggghts_ellipsoid_bed_calenders", &p);
 }

@@ -107,7 +107,8 @@ pub struct LiggghtsParams {
     pub bottom_plate: MaterialProps,
     pub eepa: EepaParams,
     /// Time step, s. Measured stable limits with the `edinburgh` damping:
-    /// 1e-10 s at 10 µm, 5e-11 s at 6 µm (scales as d^1.25, see [`auto_timestep`]).
+    /// 1e-10 s at 10 µm, 5e-11 s at 6 µm (scales as d^1.25, see [`auto_timestep`]);
+    /// clumps use half of that for their smallest sub-sphere ([`clump_timestep`]).
     pub timestep_s: f64,
     /// Gravity during calendering, m/s² (case `dem.gravity_m_s2`).
     pub gravity_m_s2: f64,
@@ -152,7 +153,32 @@ pub fn auto_timestep(d_min_m: f64) -> f64 {
     (0.9 * 1e-10 * (d_min_m / 10e-6).powf(1.25)).min(1e-10)
 }
 
+/// Time step for multi-sphere bodies whose smallest sub-sphere has diameter
+/// `d_min_sub_m` (m): half of [`auto_timestep`] of that sub-sphere.
+///
+/// Why half: [`auto_timestep`] was measured on spheres; a clump's body collects
+/// the contacts of all nine sub-spheres (plates and neighbours at once in a bed
+/// 2–3 clumps thick), so near 30 % its summed contact stiffness per unit body
+/// mass exceeds a lone sphere's and the step stability limit √(m/Σk) shrinks.
+/// Measured (docs/liggghts.md, "Clumps in very thin beds"): a bed of 8 clumps
+/// of 8 µm lost atoms near 25 % at `auto_timestep` (4.1e-11 s); at half of it
+/// (2.1e-11 s) that bed and two others (other seeds) reached 30 % without loss.
+/// An empirical margin, not a derived bound.
+pub fn clump_timestep(d_min_sub_m: f64) -> f64 {
+    0.5 * auto_timestep(d_min_sub_m)
+}
+
 impl LiggghtsParams {
+    /// The engine's automatic time step: [`auto_timestep`] of the smallest
+    /// sphere for spheres, [`clump_timestep`] of the smallest sub-sphere for clumps.
+    pub fn auto_timestep_s(&self) -> Result<f64> {
+        let d = 2.0 * self.min_sphere_radius_m()?;
+        Ok(match self.shape {
+            ParticleShape::Sphere => auto_timestep(d),
+            ParticleShape::Ellipsoid { .. } => clump_timestep(d),
+        })
+    }
+
     /// Lower x and y bound of the LIGGGHTS box (see [`LiggghtsParams::xy_offset_m`]).
     pub fn origin_xy_m(&self) -> f64 {
         -(self.xy_offset_m + self.box_side_m)
@@ -325,9 +351,9 @@ impl LiggghtsParams {
             ..LiggghtsParams::defaults()
         };
         if case.dem.timestep_s <= 0.0 {
-            // Clumps: the smallest sub-sphere sets the limit (conservative: its
-            // body is heavier than the sub-sphere alone).
-            params.timestep_s = auto_timestep(2.0 * params.min_sphere_radius_m()?);
+            // Clumps: the smallest sub-sphere sets the limit, halved (see
+            // `clump_timestep`: measured unstable at 30 % otherwise).
+            params.timestep_s = params.auto_timestep_s()?;
         }
         params.output_every = case.dem.output_every.max(1);
         params.history_every = case.dem.output_every.max(1);
@@ -487,6 +513,17 @@ mod from_case_tests {
         let p = LiggghtsParams::from_case(&case).unwrap();
         let r = p.min_sphere_radius_m().unwrap();
         assert!(r < 5e-6);
-        assert_eq!(p.timestep_s, auto_timestep(2.0 * r));
+        assert_eq!(p.timestep_s, clump_timestep(2.0 * r));
+        assert_eq!(p.timestep_s, 0.5 * auto_timestep(2.0 * r));
+    }
+
+    #[test]
+    fn sphere_step_is_the_smallest_sphere_auto_step() {
+        let case = preset_case("sphere-10um").unwrap();
+        let p = LiggghtsParams::from_case(&case).unwrap();
+        assert_eq!(
+            p.timestep_s,
+            auto_timestep(2.0 * p.min_sphere_radius_m().unwrap())
+        );
     }
 }
