@@ -178,29 +178,45 @@ for ds in pvd.iter("DataSet"):
 print(json.dumps(out))
 "#;
 
-#[test]
-fn vtk_python_readers_load_every_file() {
-    let test = "vtk_python_readers_load_every_file";
+/// A python that can `import vtk` (the install script's venv first), or `None`
+/// after printing why the test is skipped; a panic under `CALSIM_REQUIRE_EXTERNAL=1`.
+fn python_with_vtk(test: &str) -> Option<PathBuf> {
+    let required = calsim::engine::tools::external_required();
     let Some(py) =
         calsim::engine::tools::pybamm_python().or_else(|| calsim::engine::tools::which("python3"))
     else {
-        if calsim::engine::tools::external_required() {
-            panic!("{test}: no python found (CALSIM_REQUIRE_EXTERNAL=1)");
-        }
+        assert!(
+            !required,
+            "{test}: no python found (CALSIM_REQUIRE_EXTERNAL=1)"
+        );
         eprintln!("skipping {test}: no python found");
-        return;
+        return None;
     };
     let has_vtk = std::process::Command::new(&py)
         .args(["-c", "import vtk"])
         .output()
         .is_ok_and(|o| o.status.success());
     if !has_vtk {
-        if calsim::engine::tools::external_required() {
-            panic!("{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1); run scripts/install-solvers.sh", py.display());
-        }
-        eprintln!("skipping {test}: `{} -c 'import vtk'` fails (install the vtk wheel: scripts/install-solvers.sh)", py.display());
-        return;
+        assert!(
+            !required,
+            "{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1); run scripts/install-solvers.sh",
+            py.display()
+        );
+        eprintln!(
+            "skipping {test}: `{} -c 'import vtk'` fails (install the vtk wheel: scripts/install-solvers.sh)",
+            py.display()
+        );
+        return None;
     }
+    Some(py)
+}
+
+#[test]
+fn vtk_python_readers_load_every_file() {
+    let test = "vtk_python_readers_load_every_file";
+    let Some(py) = python_with_vtk(test) else {
+        return;
+    };
     let t = tempfile::tempdir().unwrap();
     let (run, vtk) = collected(t.path());
     let o = std::process::Command::new(&py)
@@ -408,29 +424,9 @@ print(json.dumps({
 #[test]
 fn streamlines_vtp_reads_back_with_python_vtk() {
     let test = "streamlines_vtp_reads_back_with_python_vtk";
-    let Some(py) =
-        calsim::engine::tools::pybamm_python().or_else(|| calsim::engine::tools::which("python3"))
-    else {
-        if calsim::engine::tools::external_required() {
-            panic!("{test}: no python found (CALSIM_REQUIRE_EXTERNAL=1)");
-        }
-        eprintln!("skipping {test}: no python found");
+    let Some(py) = python_with_vtk(test) else {
         return;
     };
-    let has_vtk = std::process::Command::new(&py)
-        .args(["-c", "import vtk"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !has_vtk {
-        if calsim::engine::tools::external_required() {
-            panic!(
-                "{test}: `{} -c 'import vtk'` fails (CALSIM_REQUIRE_EXTERNAL=1)",
-                py.display()
-            );
-        }
-        eprintln!("skipping {test}: `{} -c 'import vtk'` fails", py.display());
-        return;
-    }
     let t = tempfile::tempdir().unwrap();
     let (_, path, n) = fixture_streamlines(t.path());
     let o = std::process::Command::new(&py)
