@@ -231,7 +231,7 @@ impl CrossvalTable {
 
     /// `Ok` when everything passes, else [`Error::Mismatch`] naming every failing row (exit 3).
     pub fn check(&self) -> Result<()> {
-        check_all(&[("".to_string(), self.clone())])
+        check_parts([("", self)])
     }
 
     /// One line per failing row, e.g. "permeability_m2 at 10 % along z: native … vs external …".
@@ -260,8 +260,14 @@ impl CrossvalTable {
 /// counts and names the failing rows of *all* parts ("dem", "flow"), so the
 /// summary under the printed tables matches them.
 pub fn check_all(tables: &[(String, CrossvalTable)]) -> Result<()> {
+    check_parts(tables.iter().map(|(part, t)| (part.as_str(), t)))
+}
+
+/// [`check_all`] over borrowed (part, table) pairs; an empty part name adds no prefix.
+fn check_parts<'a>(tables: impl IntoIterator<Item = (&'a str, &'a CrossvalTable)>) -> Result<()> {
     let mut lines = Vec::new();
     let mut total = 0;
+    let mut failed = 0;
     for (part, t) in tables {
         total += t.rows.len() - t.unresolvable().len();
         if t.rows.is_empty() {
@@ -276,11 +282,9 @@ pub fn check_all(tables: &[(String, CrossvalTable)]) -> Result<()> {
         } else {
             format!("{part}: ")
         };
-        lines.extend(
-            t.failure_lines()
-                .into_iter()
-                .map(|l| format!("{prefix}{l}")),
-        );
+        let failures = t.failure_lines();
+        failed += failures.len();
+        lines.extend(failures.into_iter().map(|l| format!("{prefix}{l}")));
     }
     if lines.is_empty() {
         return Ok(());
@@ -288,10 +292,6 @@ pub fn check_all(tables: &[(String, CrossvalTable)]) -> Result<()> {
     if total == 0 {
         return Err(Error::Mismatch(lines.join("\n")));
     }
-    let failed = tables
-        .iter()
-        .map(|(_, t)| t.failures().len())
-        .sum::<usize>();
     Err(Error::Mismatch(format!(
         "crossval: {failed} of {total} comparisons beyond tolerance:\n  {}",
         lines.join("\n  ")
