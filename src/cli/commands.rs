@@ -251,14 +251,11 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
         }
         Command::Crossval { run_dir, json } => {
             let outcome = crate::workflow::crossval::crossval(&RunDir::new(&run_dir), false)?;
-            let notes: Vec<String> = permeability_resolution_note(&run_dir, &outcome.tables)
-                .into_iter()
-                .collect();
             if json {
                 let v = serde_json::json!({
                     "tables": outcome.tables.iter().map(|(part, t)| serde_json::json!({"part": part, "table": t, "pass": t.pass()})).collect::<Vec<_>>(),
                     "skipped": outcome.skipped,
-                    "notes": notes,
+                    "notes": outcome.notes,
                 });
                 w(
                     out,
@@ -275,7 +272,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
                 for s in &outcome.skipped {
                     w(out, format!("not compared: {s}\n"))?;
                 }
-                for note in &notes {
+                for note in &outcome.notes {
                     w(out, format!("{note}\n"))?;
                 }
             }
@@ -379,36 +376,4 @@ fn run_one(dir: &Path, opts: &RunOptions, out: &mut dyn Write) -> Result<()> {
         w(out, format!("  note: {n}\n"))?;
     }
     Ok(())
-}
-
-/// When permeability rows of the flow part fail, say how well the pore voxels
-/// resolve the particles: on the same voxels the native MAC scheme and
-/// OpenFOAM's collocated scheme differ at throats one or two voxels wide, by
-/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo and
-/// about half that at 20 (`docs/validation-openfoam.md`, "Native vs OpenFOAM on
-/// the demo packing"). The verdict stays a failure: this only tells the user
-/// what to change to make the check meaningful.
-fn permeability_resolution_note(
-    run_dir: &Path,
-    tables: &[(String, crate::report::crossval::CrossvalTable)],
-) -> Option<String> {
-    let k_failed = tables.iter().any(|(part, t)| {
-        part == "flow" && t.failures().iter().any(|r| r.quantity == "permeability_m2")
-    });
-    if !k_failed {
-        return None;
-    }
-    let case = crate::workflow::run::load_resolved(&RunDir::new(run_dir)).ok()?;
-    let d_m = case.particles.sauter_mean_diameter_m(case.seed);
-    let h_m = case.pore.voxel_size_um * 1e-6;
-    Some(format!(
-        "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
-         At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
-         (measured: 13 % along z at 10 voxels per diameter, 6 % at 20); the 2 % agreement needs \
-         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.",
-        d_m / h_m,
-        d_m * 1e6,
-        case.pore.voxel_size_um,
-        d_m * 1e6 / 40.0
-    ))
 }

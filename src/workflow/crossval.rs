@@ -82,6 +82,8 @@ pub struct CrossvalOutcome {
     pub tables: Vec<(String, CrossvalTable)>,
     /// Parts that could not be compared, with the reason.
     pub skipped: Vec<String>,
+    /// What a failing comparison needs to become meaningful (printed under the tables).
+    pub notes: Vec<String>,
 }
 
 /// Run the missing engines for `run_dir` and compare.
@@ -102,6 +104,7 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
     let mut outcome = CrossvalOutcome {
         tables: Vec::new(),
         skipped: Vec::new(),
+        notes: Vec::new(),
     };
     let label = |dem: DemEngine, flow: Option<FlowEngine>| match flow {
         None => engines::dem_engine_name(dem).to_string(),
@@ -177,7 +180,38 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
             .skipped
             .push("flow: the flow stage has not finished for any item".into()),
     }
+    outcome
+        .notes
+        .extend(permeability_resolution_note(&case, &outcome.tables));
     Ok(outcome)
+}
+
+/// When permeability rows of the flow part fail, say how well the pore voxels
+/// resolve the particles: on the same voxels the native MAC scheme and
+/// OpenFOAM's collocated scheme differ at throats one or two voxels wide, by
+/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo and
+/// about half that at 20 (`docs/validation-openfoam.md`, "Native vs OpenFOAM on
+/// the demo packing"). The verdict stays a failure: this only tells the user
+/// what to change to make the check meaningful.
+fn permeability_resolution_note(case: &Case, tables: &[(String, CrossvalTable)]) -> Option<String> {
+    let k_failed = tables.iter().any(|(part, t)| {
+        part == "flow" && t.failures().iter().any(|r| r.quantity == "permeability_m2")
+    });
+    if !k_failed {
+        return None;
+    }
+    let d_m = case.particles.sauter_mean_diameter_m(case.seed);
+    let h_m = case.pore.voxel_size_um * 1e-6;
+    Some(format!(
+        "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
+         At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
+         (measured: 13 % along z at 10 voxels per diameter, 6 % at 20); the 2 % agreement needs \
+         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.",
+        d_m / h_m,
+        d_m * 1e6,
+        case.pore.voxel_size_um,
+        d_m * 1e6 / 40.0
+    ))
 }
 
 /// Run only the pore stage in a crossval DEM directory whose DEM outputs were written directly.
