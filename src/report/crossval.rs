@@ -135,6 +135,17 @@ impl CrossvalInputs {
         self
     }
 
+    /// Only the DEM quantities (porosity, top pressure, inclination): the DEM
+    /// part compares two DEM engines; flow is compared on the same voxels in
+    /// its own part.
+    pub fn dem_only(mut self) -> CrossvalInputs {
+        for d in &mut self.degrees {
+            d.permeability_m2.clear();
+            d.tortuosity_streamline.clear();
+        }
+        self
+    }
+
     /// From a run directory (whatever stages finished).
     pub fn from_run_dir(engine: &str, dir: &Path) -> Result<CrossvalInputs> {
         let run = RunData::load(dir)?;

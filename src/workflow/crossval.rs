@@ -391,13 +391,7 @@ fn dem_like_for_like(
 
 /// The DEM quantities of a run directory (porosity, top pressure, inclination).
 fn dem_inputs_of(label: &str, root: &Path) -> Result<CrossvalInputs> {
-    let mut x = CrossvalInputs::from_run_dir(label, root)?;
-    // Only DEM quantities belong to this part (flow is compared on the same voxels).
-    for d in x.degrees.iter_mut() {
-        d.permeability_m2.clear();
-        d.tortuosity_streamline.clear();
-    }
-    Ok(x)
+    Ok(CrossvalInputs::from_run_dir(label, root)?.dem_only())
 }
 
 /// What [`self_spread`] stores in `dem-native-compat/dem/spread.json`.
