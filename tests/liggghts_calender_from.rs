@@ -31,20 +31,7 @@ fn stack() -> Packing {
         }
     }
     let top = r + 2.0 * layer_dz + r;
-    Packing {
-        degree_pct: 0.0,
-        engine: "native".into(),
-        box_m: [l, l, 2.0 * top],
-        bottom_z_m: 0.0,
-        top_z_m: top,
-        time_s: 0.0,
-        top_force_n: 0.0,
-        top_pressure_pa: 0.0,
-        bonds_intact: None,
-        bonds_broken: None,
-        spheres,
-        bodies: Vec::new(),
-    }
+    Packing::of_spheres("native", [l, l, 2.0 * top], top, spheres)
 }
 
 #[test]

@@ -27,20 +27,7 @@ fn random_packing(n: usize, d: f64, side: f64, height: f64, seed: u64) -> Packin
             velocity_m_s: [0.0; 3],
         })
         .collect();
-    Packing {
-        degree_pct: 0.0,
-        engine: "test".into(),
-        box_m: [side, side, 2.0 * height],
-        bottom_z_m: 0.0,
-        top_z_m: height,
-        time_s: 0.0,
-        top_force_n: 0.0,
-        top_pressure_pa: 0.0,
-        bonds_intact: None,
-        bonds_broken: None,
-        spheres,
-        bodies: vec![],
-    }
+    Packing::of_spheres("test", [side, side, 2.0 * height], height, spheres)
 }
 
 /// Monte Carlo porosity: fraction of random points in no sphere (or periodic image).

@@ -22,6 +22,19 @@ pub struct Sphere {
     pub velocity_m_s: [f64; 3],
 }
 
+impl Sphere {
+    /// A sphere that belongs to no body, at rest.
+    pub fn free(id: u64, position_m: [f64; 3], radius_m: f64) -> Self {
+        Sphere {
+            id,
+            body: None,
+            radius_m,
+            position_m,
+            velocity_m_s: [0.0; 3],
+        }
+    }
+}
+
 /// A rigid multi-sphere body (the 9-sphere ellipsoid).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Body {
@@ -93,6 +106,26 @@ pub struct Packing {
 }
 
 impl Packing {
+    /// A bed of free spheres between a bottom plate at z = 0 and a top plate at
+    /// `top_z_m`, at degree 0 with no plate load and no bonds: synthetic packings
+    /// for tests, studies and image generators.
+    pub fn of_spheres(engine: &str, box_m: [f64; 3], top_z_m: f64, spheres: Vec<Sphere>) -> Self {
+        Packing {
+            degree_pct: 0.0,
+            engine: engine.into(),
+            box_m,
+            bottom_z_m: 0.0,
+            top_z_m,
+            time_s: 0.0,
+            top_force_n: 0.0,
+            top_pressure_pa: 0.0,
+            bonds_intact: None,
+            bonds_broken: None,
+            spheres,
+            bodies: vec![],
+        }
+    }
+
     /// Bed height between the plates.
     pub fn bed_height_m(&self) -> f64 {
         self.top_z_m - self.bottom_z_m

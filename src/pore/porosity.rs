@@ -154,30 +154,11 @@ mod tests {
     use std::f64::consts::PI;
 
     fn packing(spheres: &[([f64; 3], f64)], side: f64, height: f64) -> Packing {
-        Packing {
-            degree_pct: 0.0,
-            engine: "test".into(),
-            box_m: [side, side, height],
-            bottom_z_m: 0.0,
-            top_z_m: height,
-            time_s: 0.0,
-            top_force_n: 0.0,
-            top_pressure_pa: 0.0,
-            bonds_intact: None,
-            bonds_broken: None,
-            spheres: spheres
-                .iter()
-                .enumerate()
-                .map(|(i, &(p, r))| Sphere {
-                    id: i as u64,
-                    body: None,
-                    radius_m: r,
-                    position_m: p,
-                    velocity_m_s: [0.0; 3],
-                })
-                .collect(),
-            bodies: vec![],
-        }
+        let spheres = spheres.iter().enumerate();
+        let spheres = spheres
+            .map(|(i, &(p, r))| Sphere::free(i as u64, p, r))
+            .collect();
+        Packing::of_spheres("test", [side, side, height], height, spheres)
     }
 
     #[test]

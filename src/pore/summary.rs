@@ -50,26 +50,9 @@ mod tests {
         // the pore is connected in x and y; in z it spans plate to plate too.
         let l = 10e-6;
         let r = 0.4 * l;
-        let p = Packing {
-            degree_pct: 10.0,
-            engine: "test".into(),
-            box_m: [l, l, l],
-            bottom_z_m: 0.0,
-            top_z_m: l,
-            time_s: 0.0,
-            top_force_n: 0.0,
-            top_pressure_pa: 0.0,
-            bonds_intact: None,
-            bonds_broken: None,
-            spheres: vec![Sphere {
-                id: 0,
-                body: None,
-                radius_m: r,
-                position_m: [0.5 * l; 3],
-                velocity_m_s: [0.0; 3],
-            }],
-            bodies: vec![],
-        };
+        let sphere = Sphere::free(0, [0.5 * l; 3], r);
+        let mut p = Packing::of_spheres("test", [l, l, l], l, vec![sphere]);
+        p.degree_pct = 10.0;
         let (s, g) = summarise(&p, l / 40.0);
         assert_eq!(g.shape, [40, 40, 40]);
         let exact = 1.0 - 4.0 / 3.0 * std::f64::consts::PI * 0.4f64.powi(3);
