@@ -7,6 +7,7 @@
 //! - [`transport`]: per-direction transport results ([`DirectionTransport`], [`TransportReport`]).
 //! - [`cell_result`]: [`CellResult`] — one discharge of the cell model at one degree.
 //! - [`clump`]: the multi-sphere layout of an ellipsoid, shared by both DEM engines.
+//! - [`stage_record`]: the `manifest.json` / `failure.json` records of stage items.
 //!
 //! SI units throughout.
 
@@ -16,6 +17,7 @@ pub mod flow_field;
 pub mod flow_solver;
 pub mod packing;
 pub mod pore_summary;
+pub mod stage_record;
 pub mod transport;
 pub mod voxel;
 

@@ -14,7 +14,8 @@
 //! tortuosity factor (TauFactor/PyBaMM sense); ε is the geometric porosity.
 //! The `cell_*` columns come from `cell/<deg>/cell.json` (`model::CellResult`).
 
-use super::rundir::{RunData, StageManifest};
+use super::rundir::RunData;
+use crate::model::stage_record::Manifest;
 use crate::model::Axis;
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
@@ -373,7 +374,7 @@ pub fn provenance(run: &RunData) -> RunProvenance {
     let engines = run
         .manifests
         .iter()
-        .map(|m: &StageManifest| EngineUse {
+        .map(|m: &Manifest| EngineUse {
             stage: m.stage.clone(),
             item: m.item.clone(),
             engine: m.engine.clone(),

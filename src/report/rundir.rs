@@ -8,38 +8,12 @@
 //! unless its stage has no manifest yet (it may be half written), in which
 //! case it is listed as missing.
 
+use crate::model::stage_record::{Failure, Manifest, FAILURE, MANIFEST};
 use crate::model::{Axis, CellResult, DirectionTransport, Packing, PoreSummary};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// A stage manifest (`*/manifest.json`), read permissively: every field the
-/// report needs, defaults for the rest.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct StageManifest {
-    pub stage: String,
-    pub item: String,
-    pub engine: String,
-    pub engine_version: String,
-    pub calsim_version: String,
-    pub inputs: BTreeMap<String, String>,
-    pub command: String,
-    pub wall_s: f64,
-    pub finished_utc: String,
-    pub status: String,
-}
-
-/// A failure record (`*/failure.json`).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
-pub struct StageFailure {
-    pub stage: String,
-    pub item: String,
-    pub error: String,
-    pub log: String,
-}
 
 /// One sample of the top-plate history (`dem/pressure.csv`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -58,7 +32,7 @@ pub struct DirectionData {
     pub transport: Option<DirectionTransport>,
     /// `field.json`, when the engine wrote one.
     pub field_path: Option<PathBuf>,
-    pub manifest: Option<StageManifest>,
+    pub manifest: Option<Manifest>,
 }
 
 /// Everything found for one calendering degree.
@@ -69,7 +43,7 @@ pub struct DegreeData {
     pub degree_pct: f64,
     pub packing: Option<Packing>,
     pub pore: Option<PoreSummary>,
-    pub pore_manifest: Option<StageManifest>,
+    pub pore_manifest: Option<Manifest>,
     /// `pore/<deg>/solid.npy`, when present.
     pub solid_npy: Option<PathBuf>,
     pub flow: BTreeMap<Axis, DirectionData>,
@@ -94,10 +68,10 @@ pub struct RunData {
     pub pressure: Vec<PressureSample>,
     /// `dem/dem.json` as written by the engine.
     pub dem_info: Option<serde_json::Value>,
-    pub dem_manifest: Option<StageManifest>,
+    pub dem_manifest: Option<Manifest>,
     /// Every manifest found (dem, pore, flow, cell), sorted by stage and item.
-    pub manifests: Vec<StageManifest>,
-    pub failures: Vec<StageFailure>,
+    pub manifests: Vec<Manifest>,
+    pub failures: Vec<Failure>,
     /// Human-readable list of what is not finished ("flow 20/z", ...).
     pub missing: Vec<String>,
 }
@@ -141,7 +115,7 @@ fn read_optional<T: serde::de::DeserializeOwned>(path: &Path, finished: bool) ->
     }
 }
 
-fn read_manifest(path: &Path) -> Result<Option<StageManifest>> {
+fn read_manifest(path: &Path) -> Result<Option<Manifest>> {
     read_optional(path, true)
 }
 
@@ -286,7 +260,7 @@ impl RunData {
 
         // DEM stage.
         let dem = dir.join("dem");
-        run.dem_manifest = read_manifest(&dem.join("manifest.json"))?;
+        run.dem_manifest = read_manifest(&dem.join(MANIFEST))?;
         let dem_done = run.dem_manifest.is_some();
         run.dem_info = read_optional(&dem.join("dem.json"), dem_done)?;
         let pcsv = dem.join("pressure.csv");
@@ -301,7 +275,7 @@ impl RunData {
             run.missing
                 .push("dem: not finished (no dem/manifest.json)".to_string());
         }
-        collect_failure(&dem.join("failure.json"), &mut run.failures)?;
+        collect_failure(&dem.join(FAILURE), &mut run.failures)?;
 
         for (label, value) in degs {
             let mut d = DegreeData {
@@ -315,26 +289,26 @@ impl RunData {
             }
 
             let pdir = dir.join("pore").join(&label);
-            d.pore_manifest = read_manifest(&pdir.join("manifest.json"))?;
+            d.pore_manifest = read_manifest(&pdir.join(MANIFEST))?;
             let pore_done = d.pore_manifest.is_some();
             d.pore = read_optional(&pdir.join("pore.json"), pore_done)?;
             let npy = pdir.join("solid.npy");
             if npy.is_file() && pore_done {
                 d.solid_npy = Some(npy);
             }
-            let failed = collect_failure(&pdir.join("failure.json"), &mut run.failures)?;
+            let failed = collect_failure(&pdir.join(FAILURE), &mut run.failures)?;
             if !failed && (!pore_done || d.pore.is_none()) {
                 run.missing.push(format!("pore {label}"));
             }
 
             for &axis in &run.directions {
                 let fdir = dir.join("flow").join(&label).join(axis.name());
-                let manifest = read_manifest(&fdir.join("manifest.json"))?;
+                let manifest = read_manifest(&fdir.join(MANIFEST))?;
                 let done = manifest.is_some();
                 let transport: Option<DirectionTransport> =
                     read_optional(&fdir.join("transport.json"), done)?;
                 let field = fdir.join("field.json");
-                let failed = collect_failure(&fdir.join("failure.json"), &mut run.failures)?;
+                let failed = collect_failure(&fdir.join(FAILURE), &mut run.failures)?;
                 if !failed && (!done || transport.is_none()) {
                     run.missing.push(format!("flow {label}/{axis}"));
                 }
@@ -367,21 +341,23 @@ impl RunData {
         }
         for d in &mut run.degrees {
             let cdir = dir.join("cell").join(&d.label);
-            let m = read_manifest(&cdir.join("manifest.json"))?;
+            let m = read_manifest(&cdir.join(MANIFEST))?;
             d.cell = read_optional(&cdir.join("cell.json"), m.is_some())?;
             if m.is_none() {
                 d.cell = None;
             }
             manifests.extend(m);
-            collect_failure(&cdir.join("failure.json"), &mut run.failures)?;
+            collect_failure(&cdir.join(FAILURE), &mut run.failures)?;
         }
         run.manifests = manifests;
         for f in &run.failures {
+            let log = f.log.as_ref().map(|l| format!(" (log: {})", l.display()));
             run.missing.push(format!(
-                "{} {} failed: {}",
+                "{} {} failed: {}{}",
                 f.stage,
                 f.item,
-                f.error.lines().next().unwrap_or("")
+                f.error.lines().next().unwrap_or(""),
+                log.unwrap_or_default()
             ));
         }
         Ok(run)
@@ -401,8 +377,8 @@ impl RunData {
 }
 
 /// Record `path` when it is a failure record; returns whether it was.
-fn collect_failure(path: &Path, out: &mut Vec<StageFailure>) -> Result<bool> {
-    if let Some(f) = read_optional::<StageFailure>(path, true)? {
+fn collect_failure(path: &Path, out: &mut Vec<Failure>) -> Result<bool> {
+    if let Some(f) = read_optional::<Failure>(path, true)? {
         out.push(f);
         return Ok(true);
     }

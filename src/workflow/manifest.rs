@@ -5,46 +5,16 @@
 //! is complete. An item is current when its manifest's inputs and engine equal
 //! the ones the run would use now; otherwise it re-runs (and, since its outputs
 //! change, so do the items that hash them). A failed item writes
-//! `failure.json` instead, which never counts as done.
+//! `failure.json` instead, which never counts as done. The record types live in
+//! `model::stage_record` because the report reads them too; their writing,
+//! hashing and currency rules are here.
 
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// File name of a manifest inside a stage item directory.
-pub const MANIFEST: &str = "manifest.json";
-/// File name of a failure record.
-pub const FAILURE: &str = "failure.json";
-
-/// The record of one finished stage item.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    pub stage: String,
-    pub item: String,
-    pub engine: String,
-    pub engine_version: String,
-    pub calsim_version: String,
-    /// Input name → blake3 hex of its content.
-    pub inputs: BTreeMap<String, String>,
-    pub command: String,
-    pub wall_s: f64,
-    pub finished_utc: String,
-    pub status: String,
-    /// Engine notes (e.g. approximations it made).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub notes: Vec<String>,
-}
-
-/// The record of a failed item.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Failure {
-    pub stage: String,
-    pub item: String,
-    pub engine: String,
-    pub error: String,
-    pub finished_utc: String,
-}
+pub use crate::model::stage_record::{Failure, Manifest, FAILURE, MANIFEST};
 
 /// blake3 hex of bytes.
 pub fn hash_bytes(bytes: &[u8]) -> String {
@@ -187,6 +157,10 @@ pub fn write_failure(
         item: item.into(),
         engine: engine.into(),
         error: error.to_string(),
+        log: match error {
+            Error::Solver { log, .. } => Some(log.clone()),
+            _ => None,
+        },
         finished_utc: now_utc(),
     };
     let path = dir.join(FAILURE);
@@ -215,6 +189,26 @@ mod tests {
         // A failure record removes the manifest.
         write_failure(d.path(), "pore", "10", "native", &Error::stage("pore", "x")).unwrap();
         assert!(!is_current(d.path(), "native", &inputs));
+    }
+
+    #[test]
+    fn a_failed_solver_leaves_its_log_in_the_failure_record() {
+        let d = tempfile::tempdir().unwrap();
+        let solver = Error::Solver {
+            command: "simpleFoam".into(),
+            status: "exit status: 1".into(),
+            log: "logs/flow-0-x.log".into(),
+            tail: "FOAM FATAL ERROR".into(),
+        };
+        let path = write_failure(d.path(), "flow", "0/x", "openfoam", &solver).unwrap();
+        let f: Failure = read_json(&path).unwrap();
+        assert_eq!(f.log, Some(PathBuf::from("logs/flow-0-x.log")));
+        assert!(f.error.contains("FOAM FATAL ERROR"), "{}", f.error);
+        // Other errors have no log, and the field is then left out of the file.
+        let path =
+            write_failure(d.path(), "pore", "10", "native", &Error::stage("pore", "x")).unwrap();
+        assert_eq!(read_json::<Failure>(&path).unwrap().log, None);
+        assert!(!std::fs::read_to_string(&path).unwrap().contains("\"log\""));
     }
 
     #[test]
