@@ -301,16 +301,7 @@ fn run_pore_stage(
         record_outcome(result, &dir, "pore", &item, "native")
     });
     bar.finish();
-    tally(
-        "pore",
-        &degrees
-            .iter()
-            .map(|d| format_degree(*d))
-            .collect::<Vec<_>>(),
-        outcomes,
-        report,
-        failures,
-    );
+    tally("pore", &degree_items(&degrees), outcomes, report, failures);
     Ok(())
 }
 
@@ -331,6 +322,12 @@ fn record_outcome(
     }
 }
 
+/// Item names of a per-degree stage, as its directories are named.
+fn degree_items(degrees: &[f64]) -> Vec<String> {
+    degrees.iter().map(|d| format_degree(*d)).collect()
+}
+
+/// Count ran / skipped items per stage and collect the failures.
 fn tally(
     stage: &str,
     items: &[String],
@@ -488,15 +485,6 @@ fn run_cell_stage(
         record_outcome(result, &dir, "cell", &item, name)
     });
     bar.finish();
-    tally(
-        "cell",
-        &degrees
-            .iter()
-            .map(|d| format_degree(*d))
-            .collect::<Vec<_>>(),
-        outcomes,
-        report,
-        failures,
-    );
+    tally("cell", &degree_items(&degrees), outcomes, report, failures);
     Ok(())
 }
