@@ -7,27 +7,13 @@ use calsim::report::crossval::Tolerances;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
-fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/rundir-small")
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let (p, q) = (e.path(), to.join(e.file_name()));
-        if p.is_dir() {
-            copy_dir(&p, &q)
-        } else {
-            std::fs::copy(&p, &q).unwrap();
-        }
-    }
-}
+mod common;
+use common::{copy_dir, small_run};
 
 /// A collected copy of the fixture.
 fn run(tmp: &Path) -> PathBuf {
     let d = tmp.join("run");
-    copy_dir(&fixture(), &d);
+    copy_dir(&small_run(), &d);
     calsim::report::collect(std::slice::from_ref(&d), None).unwrap();
     d
 }

@@ -5,27 +5,12 @@
 use calsim::report::{self, PINNED_COLUMNS};
 use std::path::{Path, PathBuf};
 
-fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/rundir-small")
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let p = e.path();
-        let q = to.join(e.file_name());
-        if p.is_dir() {
-            copy_dir(&p, &q);
-        } else {
-            std::fs::copy(&p, &q).unwrap();
-        }
-    }
-}
+mod common;
+use common::{copy_dir, small_run};
 
 fn run_copy(tmp: &Path, name: &str) -> PathBuf {
     let d = tmp.join(name);
-    copy_dir(&fixture(), &d);
+    copy_dir(&small_run(), &d);
     d
 }
 

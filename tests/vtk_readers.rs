@@ -6,27 +6,13 @@ use calsim::model::{FlowField, Packing, PoreSummary};
 use std::path::{Path, PathBuf};
 use vtkio::model::{Attribute, DataSet, Piece};
 
-fn fixture() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/rundir-small")
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let (p, q) = (e.path(), to.join(e.file_name()));
-        if p.is_dir() {
-            copy_dir(&p, &q)
-        } else {
-            std::fs::copy(&p, &q).unwrap();
-        }
-    }
-}
+mod common;
+use common::{copy_dir, small_run};
 
 /// Collect a copy of the fixture; returns (run dir, vtk dir).
 fn collected(tmp: &Path) -> (PathBuf, PathBuf) {
     let run = tmp.join("run");
-    copy_dir(&fixture(), &run);
+    copy_dir(&small_run(), &run);
     let info = calsim::report::collect(std::slice::from_ref(&run), None).unwrap();
     assert!(!info.vtk.is_empty());
     (run.clone(), run.join("results/vtk"))
