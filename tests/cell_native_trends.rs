@@ -6,21 +6,10 @@
 //! stage's computed ε and τ through `CellInputs::from_stage_results`.)
 
 use calsim::case::cell::CellCase;
-use calsim::cell::{native, write_cell_csv, CellInputs};
+use calsim::cell::{native, write_cell_csv};
 
-fn inputs(degree: f64, eps0: f64, radius: f64) -> CellInputs {
-    let s = 1.0 - degree / 100.0;
-    let eps = 1.0 - (1.0 - eps0) / s;
-    CellInputs {
-        degree_pct: degree,
-        porosity: eps,
-        tortuosity_streamline: Some(eps.powf(-0.5)),
-        tortuosity_factor: None,
-        thickness_scale: s,
-        particle_radius_m: radius,
-        porosity_uncalendered: eps0,
-    }
-}
+mod common;
+use common::bruggeman_cell_inputs as inputs;
 
 #[test]
 fn cell_native_calendering_lowers_capacity_at_3c() {

@@ -2,23 +2,11 @@
 //! `scripts/cell-study.sh`). They print tables and assert only that the runs finish.
 
 use calsim::case::cell::{CellCase, CellEngine, CellModelKind};
-use calsim::cell::{native, CellInputs};
+use calsim::cell::native;
 use calsim::engine::{pybamm, tools};
 
-/// Inputs from solid-volume conservation and Bruggeman's τ = ε^(−1/2) (see cell_native_trends.rs).
-fn inputs(degree: f64, eps0: f64, radius: f64) -> CellInputs {
-    let s = 1.0 - degree / 100.0;
-    let eps = 1.0 - (1.0 - eps0) / s;
-    CellInputs {
-        degree_pct: degree,
-        porosity: eps,
-        tortuosity_streamline: Some(eps.powf(-0.5)),
-        tortuosity_factor: None,
-        thickness_scale: s,
-        particle_radius_m: radius,
-        porosity_uncalendered: eps0,
-    }
-}
+mod common;
+use common::bruggeman_cell_inputs as inputs;
 
 #[test]
 #[ignore = "study: scripts/cell-study.sh"]

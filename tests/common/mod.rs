@@ -5,9 +5,12 @@
 //! - [`text`]: its stdout and stderr as one string, for assertion messages.
 //! - [`small_run`], [`copy_dir`]: the committed small run directory
 //!   (`tests/data/rundir-small`) and a recursive copy, so a test works on its own copy.
+//! - [`bruggeman_cell_inputs`]: cell-model inputs from a calendering model instead
+//!   of a flow run (solid volume conserved, Bruggeman tortuosity).
 
 #![allow(dead_code)] // each test crate uses its own subset
 
+use calsim::cell::CellInputs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -46,5 +49,22 @@ pub fn copy_dir(from: &Path, to: &Path) {
         } else {
             std::fs::copy(&p, &q).unwrap();
         }
+    }
+}
+
+/// Cell inputs at `degree` % calendering of an electrode of porosity `eps0`:
+/// the solid volume is conserved while the thickness shrinks by s = 1 − d/100,
+/// so ε = 1 − (1 − ε₀)/s, and the tortuosity is Bruggeman's τ = ε^(−1/2).
+pub fn bruggeman_cell_inputs(degree: f64, eps0: f64, particle_radius_m: f64) -> CellInputs {
+    let s = 1.0 - degree / 100.0;
+    let eps = 1.0 - (1.0 - eps0) / s;
+    CellInputs {
+        degree_pct: degree,
+        porosity: eps,
+        tortuosity_streamline: Some(eps.powf(-0.5)),
+        tortuosity_factor: None,
+        thickness_scale: s,
+        particle_radius_m,
+        porosity_uncalendered: eps0,
     }
 }
