@@ -230,3 +230,437 @@ fn same_settled_bed_calendered_by_both_engines() {
     );
     assert!((pn / pl - 1.0).abs() < 0.10, "native {pn} vs LIGGGHTS {pl}");
 }
+
+/// The 6c case: the `ellipsoid-12um` preset (55 9-sphere ellipsoids, short axis 12 µm,
+/// aspect 1.5, 50 µm box, about four particles across) under the like-for-like model,
+/// plate at 2 m/s (speed_scale 200, as 6b), the plate force recorded every 200 steps.
+fn ellipsoid_case() -> calsim::case::Case {
+    let mut case = calsim::case::presets::preset_case("ellipsoid-12um").unwrap();
+    case.dem.speed_scale = 200.0;
+    case.dem.output_every = 200;
+    calsim::workflow::crossval::like_for_like_case(&case).unwrap()
+}
+
+/// LIGGGHTS parameters of [`ellipsoid_case`] with test-speed settling: a fast fall
+/// from a dense column (as tests/liggghts_bed.rs), settling capped.
+fn ellipsoid_liggghts(case: &calsim::case::Case) -> LiggghtsParams {
+    let mut lp = LiggghtsParams::from_case(case).unwrap();
+    lp.settle_gravity_m_s2 = 4e6;
+    lp.insertion_solid_fraction = 0.3;
+    lp.insertion_speed_m_s = 3.0;
+    // Settles by the kinetic-energy criterion after 480 001 steps (cap not reached).
+    lp.max_settle_steps = 1_200_000;
+    lp
+}
+
+/// Run LIGGGHTS (settle + calender) on [`ellipsoid_case`] in `root`, or, when
+/// `root/liggghts.json` exists (written by an earlier call), read that run back.
+fn ellipsoid_liggghts_run(
+    lp: &LiggghtsParams,
+    root: &std::path::Path,
+) -> calsim::engine::liggghts::LiggghtsOutput {
+    let cached = root.join("liggghts.json");
+    if let Ok(text) = std::fs::read_to_string(&cached) {
+        let mut out: calsim::engine::liggghts::LiggghtsOutput =
+            serde_json::from_str(&text).unwrap();
+        // Re-parse the snapshots with the current dump reader.
+        for pk in out.packings.iter_mut() {
+            let label = calsim::engine::liggghts::deck::degree_label(pk.degree_pct);
+            let dump = root.join(format!("liggghts/post/snap_{label}.dump"));
+            let p = calsim::engine::liggghts::output::packing_from_dump(
+                lp,
+                &dump,
+                pk.degree_pct,
+                pk.top_z_m,
+                pk.top_force_n,
+            )
+            .unwrap();
+            *pk = calsim::model::Packing {
+                top_pressure_pa: pk.top_pressure_pa,
+                ..p
+            };
+        }
+        return out;
+    }
+    let t0 = std::time::Instant::now();
+    let out = calsim::engine::liggghts::run(lp, &root.join("liggghts"), root, &mut |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!(
+        "LIGGGHTS: {} steps in {:.1} s wall, dt {:e} s",
+        out.steps,
+        t0.elapsed().as_secs_f64(),
+        lp.timestep_s
+    );
+    for n in &out.notes {
+        eprintln!("  note: {n}");
+    }
+    std::fs::write(&cached, serde_json::to_string(&out).unwrap()).unwrap();
+    out
+}
+
+/// Solid volume over the box cross-section times the plate gap (1 − V/(A·h)).
+fn bed_porosity(pk: &calsim::model::Packing, body_volume_m3: f64) -> f64 {
+    let vs: f64 = pk.bodies.len() as f64 * body_volume_m3
+        + pk.spheres
+            .iter()
+            .filter(|s| s.body.is_none())
+            .map(|s| 4.0 / 3.0 * std::f64::consts::PI * s.radius_m.powi(3))
+            .sum::<f64>();
+    1.0 - vs / (pk.box_m[0] * pk.box_m[1] * pk.bed_height_m())
+}
+
+/// Translational and rotational kinetic energy of a packing's clumps (density and
+/// layout of `case`): how much motion the degree-0 snapshot carries.
+fn kinetic_energies(pk: &calsim::model::Packing, case: &calsim::case::Case) -> (f64, f64) {
+    let p = &case.particles;
+    let d = calsim::dem::DemParams::from_case(case).max_diameter_m();
+    let layout =
+        calsim::model::ClumpLayout::ellipsoid(d, p.aspect_ratio, p.spheres_per_particle).unwrap();
+    let rho = case.materials.particle.density_kg_m3 * case.dem.density_scale;
+    let m = rho * layout.clump_volume_m3;
+    let [i_ax, i_tr, _] = layout.inertia_per_density_m5.map(|i| i * rho);
+    let (mut t, mut r) = (0.0, 0.0);
+    for b in &pk.bodies {
+        let v = b.velocity_m_s;
+        let w = b.angular_velocity_rad_s;
+        let a = b.long_axis();
+        let wa = w[0] * a[0] + w[1] * a[1] + w[2] * a[2];
+        let w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+        t += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        // ½ ωᵀ I ω for an axisymmetric body: I_tr ω² + (I_ax − I_tr)(ω·a)².
+        r += 0.5 * (i_tr * w2 + (i_ax - i_tr) * wa * wa);
+    }
+    (t, r)
+}
+
+/// Exploration of 6c (ignored; `CALSIM_6C_DIR=DIR cargo test --test dem_parity
+/// multisphere_study -- --ignored --nocapture`): the native self-spread (time step
+/// −2, −1, +1, +2 ulp) and the effect of the start state on the same LIGGGHTS bed.
+#[test]
+#[ignore]
+fn multisphere_study() {
+    let Some(_) = tools::require_or_skip("liggghts", "multisphere_study") else {
+        return;
+    };
+    let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
+    std::fs::create_dir_all(&root).unwrap();
+    let case = ellipsoid_case();
+    let mut lp = ellipsoid_liggghts(&case);
+    if let Ok(g) = std::env::var("CALSIM_6C_GSETTLE") {
+        lp.settle_gravity_m_s2 = g.parse().unwrap();
+    }
+    if let Ok(n) = std::env::var("CALSIM_6C_SETTLE_STEPS") {
+        lp.max_settle_steps = n.parse().unwrap();
+    }
+    let lig = ellipsoid_liggghts_run(&lp, &root);
+    let settled = &lig.packings[0];
+    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
+        .unwrap()
+        .clump_volume_m3;
+    let show = |label: &str, pks: &[calsim::model::Packing]| {
+        let row: Vec<String> = pks
+            .iter()
+            .map(|p| {
+                format!(
+                    "{}%: eps {:.4} incl {:.2} p {:.4e}",
+                    p.degree_pct,
+                    bed_porosity(p, vb),
+                    p.mean_inclination_deg().unwrap(),
+                    p.top_pressure_pa
+                )
+            })
+            .collect();
+        eprintln!("{label}: {}", row.join(" | "));
+    };
+    show("liggghts", &lig.packings);
+    let (ke_t, ke_r) = kinetic_energies(settled, &case);
+    eprintln!("settled bed: translational KE {ke_t:.4e} J, rotational KE {ke_r:.4e} J");
+    let native = calsim::dem::DemParams::from_case(&case);
+    let dt = native.timestep_s.unwrap();
+    let variants: Vec<String> = std::env::var("CALSIM_6C_VARIANTS")
+        .unwrap_or_else(|_| "0,-2,-1,1,2,rest".into())
+        .split(',')
+        .map(String::from)
+        .collect();
+    for v in variants {
+        let mut p = native.clone();
+        let mut bed = settled.clone();
+        if v == "rest" {
+            for b in &mut bed.bodies {
+                b.velocity_m_s = [0.0; 3];
+                b.angular_velocity_rad_s = [0.0; 3];
+            }
+        } else if v == "nospin" {
+            for b in &mut bed.bodies {
+                b.angular_velocity_rad_s = [0.0; 3];
+            }
+        } else {
+            let u: i64 = v.parse().unwrap();
+            p.timestep_s = Some(f64::from_bits(dt.to_bits().wrapping_add_signed(u)));
+        }
+        let t0 = std::time::Instant::now();
+        let out = calsim::dem::calender_from(&p, &bed, &mut |_| {}).unwrap();
+        show(
+            &format!("native {v} ({:.0} s)", t0.elapsed().as_secs_f64()),
+            &out.packings,
+        );
+    }
+}
+
+/// Minimum-image distance between two points of a packing periodic in x and y.
+fn periodic_distance(a: [f64; 3], b: [f64; 3], l: f64) -> f64 {
+    let mut s = 0.0;
+    for k in 0..3 {
+        let mut d = a[k] - b[k];
+        if k < 2 {
+            d -= l * (d / l).round();
+        }
+        s += d * d;
+    }
+    s.sqrt()
+}
+
+/// How far the native engine's start state is from LIGGGHTS' degree-0 snapshot:
+/// (max sub-sphere position error / smallest sub-sphere radius, max sub-sphere
+/// velocity error / largest sub-sphere speed, |ΔH0| / H0). The native degree-0 packing
+/// is taken before its first step, so its sub-spheres are the clumps rebuilt from
+/// (centre, quaternion) with `ClumpLayout` and moved with (v, ω).
+fn start_state_error(
+    native: &calsim::model::Packing,
+    liggghts: &calsim::model::Packing,
+) -> (f64, f64, f64) {
+    let l = liggghts.box_m[0];
+    assert_eq!(native.bodies.len(), liggghts.bodies.len());
+    assert_eq!(native.spheres.len(), liggghts.spheres.len());
+    let r_min = liggghts
+        .spheres
+        .iter()
+        .map(|s| s.radius_m)
+        .fold(f64::INFINITY, f64::min);
+    let v_max = liggghts
+        .spheres
+        .iter()
+        .map(|s| s.velocity_m_s.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .fold(0.0, f64::max);
+    let (mut dx, mut dv) = (0.0f64, 0.0f64);
+    for k in 0..liggghts.bodies.len() {
+        let lig: Vec<&calsim::model::Sphere> = liggghts
+            .spheres
+            .iter()
+            .filter(|s| s.body == Some(k))
+            .collect();
+        let nat: Vec<&calsim::model::Sphere> = native
+            .spheres
+            .iter()
+            .filter(|s| s.body == Some(k))
+            .collect();
+        assert_eq!(lig.len(), nat.len(), "body {k}");
+        // The native rebuilds body k from LIGGGHTS' body k; match sub-spheres by position.
+        for s in &nat {
+            let t =
+                lig.iter()
+                    .min_by(|a, b| {
+                        periodic_distance(a.position_m, s.position_m, l)
+                            .total_cmp(&periodic_distance(b.position_m, s.position_m, l))
+                    })
+                    .unwrap();
+            assert_eq!(t.radius_m, s.radius_m, "body {k}: sub-sphere radius");
+            dx = dx.max(periodic_distance(t.position_m, s.position_m, l));
+            let e: f64 = (0..3)
+                .map(|a| (t.velocity_m_s[a] - s.velocity_m_s[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            dv = dv.max(e);
+        }
+    }
+    let dh = (native.bed_height_m() - liggghts.bed_height_m()).abs() / liggghts.bed_height_m();
+    (dx / r_min, dv / v_max.max(f64::MIN_POSITIVE), dh)
+}
+
+/// Values as `a / b / …` in scientific notation.
+fn sci(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.5e}"))
+        .collect::<Vec<_>>()
+        .join(" / ")
+}
+
+/// One compared quantity at one degree: the native base run, its re-runs with the
+/// time step an ulp off, LIGGGHTS, and the tolerance (relative to LIGGGHTS when
+/// `relative`, else absolute). The self-spread is the largest change of the native
+/// value between its re-runs and the base run: the bed's chaotic sensitivity. Where it
+/// is within the tolerance the quantity is judged, |native − LIGGGHTS| ≤ tolerance;
+/// where it exceeds it the bed cannot resolve an engine difference of the tolerance's
+/// size (`calsim crossval` shows such a row as "n/a"), and the check is only
+/// |native − LIGGGHTS| ≤ tolerance + self-spread. Returns (difference, self-spread).
+fn judge(
+    what: &str,
+    degree: f64,
+    base: f64,
+    reruns: &[f64],
+    liggghts: f64,
+    tol: f64,
+    relative: bool,
+) -> (f64, f64) {
+    let (scale, own) = if relative {
+        (liggghts.abs(), base.abs())
+    } else {
+        (1.0, 1.0)
+    };
+    let diff = (base - liggghts) / scale;
+    let spread = reruns
+        .iter()
+        .map(|r| (r - base).abs() / own)
+        .fold(0.0, f64::max);
+    let judged = spread <= tol;
+    let bound = if judged { tol } else { tol + spread };
+    eprintln!(
+        "  {what} at {degree} %: native {base:.5e} (re-runs {}), liggghts {liggghts:.5e}: difference {diff:+.4}, native self-spread {spread:.4}{} → {}",
+        sci(reruns),
+        if relative { " (relative)" } else { "" },
+        if judged {
+            format!("judged, bound {tol}")
+        } else {
+            format!("not judged (self-spread above the tolerance), bound tolerance + self-spread = {bound:.4}")
+        }
+    );
+    assert!(
+        diff.abs() <= bound,
+        "{what} at {degree} %: native {base} vs LIGGGHTS {liggghts}: |difference| {} above {bound}",
+        diff.abs()
+    );
+    (diff, spread)
+}
+
+/// Item 6c: a bed of 9-sphere ellipsoids settled by LIGGGHTS (LIGGGHTS-PUBLIC's
+/// `read_data` cannot build `fix multisphere` bodies, so 6b's direction is closed),
+/// then calendered by LIGGGHTS (its own bed, continuing) and by the native engine
+/// (`dem::calender_from` on LIGGGHTS' degree-0 packing) under one model
+/// (`workflow::crossval::like_for_like_case`, one time step).
+///
+/// Checks: the native start state is LIGGGHTS' (sub-spheres rebuilt from centre +
+/// quaternion against the dump's own positions, their velocities with the body
+/// spins, bed height H0, clump volume); porosity within 0.01 at every degree; mean
+/// inclination within 2° at every degree and top pressure at 30 % within 10 %, each
+/// judged where the native engine reproduces itself to within that tolerance when its
+/// time step moves by ±1 ulp, else bounded by tolerance + self-spread (`judge`).
+/// Measured on this bed (docs/dem.md, "Parity 6c"): at 30 % the native self-spread is
+/// 11 % in pressure and 2.7° in inclination, and LIGGGHTS' own pressure moves by 23 %
+/// when its contact history is dropped before calendering: 55 clumps jam chaotically,
+/// so at 30 % neither criterion is resolvable on this bed.
+#[test]
+fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
+    let name = "multisphere_bed_from_liggghts_calendered_by_both_engines";
+    let Some(_) = tools::require_or_skip("liggghts", name) else {
+        return;
+    };
+    let case = ellipsoid_case();
+    let lp = ellipsoid_liggghts(&case);
+    let tmp = tempfile::tempdir().unwrap();
+    // CALSIM_TEST_KEEP=DIR keeps the LIGGGHTS run for inspection.
+    let root = std::env::var_os("CALSIM_TEST_KEEP")
+        .map(|d| std::path::PathBuf::from(d).join(name))
+        .unwrap_or_else(|| tmp.path().to_path_buf());
+    std::fs::create_dir_all(&root).unwrap();
+    let lig = ellipsoid_liggghts_run(&lp, &root);
+    let settled = &lig.packings[0];
+    let native = calsim::dem::DemParams::from_case(&case);
+    let dt = native.timestep_s.unwrap();
+    assert_eq!(lp.timestep_s, dt, "one time step for both");
+    // The base run and the native engine against itself (time step 1 ulp smaller and
+    // larger), concurrently on one thread each (results do not depend on the thread count).
+    let t0 = std::time::Instant::now();
+    let mut runs: Vec<calsim::dem::DemOutput> = std::thread::scope(|scope| {
+        let handles: Vec<_> = [0i64, -1, 1]
+            .iter()
+            .map(|u| {
+                let mut q = native.clone();
+                q.timestep_s = Some(f64::from_bits(dt.to_bits().wrapping_add_signed(*u)));
+                scope.spawn(move || {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .build()
+                        .unwrap()
+                        .install(|| calsim::dem::calender_from(&q, settled, &mut |_| {}).unwrap())
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let nat = runs.remove(0);
+    let reruns = runs;
+    eprintln!(
+        "native: 3 x {} steps in {:.1} s wall",
+        nat.info.steps,
+        t0.elapsed().as_secs_f64()
+    );
+
+    // The start state: LIGGGHTS' bed, rebuilt.
+    let p = &case.particles;
+    let layout = calsim::model::ClumpLayout::ellipsoid(
+        native.max_diameter_m(),
+        p.aspect_ratio,
+        p.spheres_per_particle,
+    )
+    .unwrap();
+    assert!(layout.volume_error.abs() < 1e-9, "{}", layout.volume_error);
+    assert_eq!(settled.bodies.len(), p.count);
+    assert_eq!(settled.spheres.len(), p.count * p.spheres_per_particle);
+    let (dx, dv, dh) = start_state_error(&nat.packings[0], settled);
+    let (ke_t, ke_r) = kinetic_energies(settled, &case);
+    eprintln!(
+        "start state: sub-sphere position error {dx:.2e} of the smallest radius, velocity error {dv:.2e} of the fastest sub-sphere, H0 {:.6e} m (relative difference {dh:.1e}); clump volume error {:.1e}; LIGGGHTS' bed: translational KE {ke_t:.3e} J, rotational {ke_r:.3e} J",
+        settled.bed_height_m(),
+        layout.volume_error
+    );
+    assert!(dx < 1e-10, "sub-sphere positions differ by {dx:e} radii");
+    assert!(dv < 1e-10, "sub-sphere velocities differ by {dv:e}");
+    assert!(dh < 1e-12, "bed height differs by {dh:e}");
+
+    assert_eq!(nat.packings.len(), 4);
+    assert_eq!(nat.packings.len(), lig.packings.len());
+    for (k, (a, b)) in nat.packings.iter().zip(&lig.packings).enumerate() {
+        let deg = a.degree_pct;
+        assert_eq!(deg, b.degree_pct);
+        let (ea, eb) = (
+            bed_porosity(a, layout.clump_volume_m3),
+            bed_porosity(b, layout.clump_volume_m3),
+        );
+        eprintln!(
+            "degree {deg}: porosity native {ea:.5} liggghts {eb:.5} (difference {:+.1e})",
+            ea - eb
+        );
+        assert!((ea - eb).abs() < 0.01, "degree {deg}: porosity");
+        let incl = |pk: &calsim::model::Packing| pk.mean_inclination_deg().unwrap();
+        let again: Vec<f64> = reruns.iter().map(|r| incl(&r.packings[k])).collect();
+        judge(
+            "mean inclination (deg)",
+            deg,
+            incl(a),
+            &again,
+            incl(b),
+            2.0,
+            false,
+        );
+        if deg > 0.0 {
+            let again: Vec<f64> = reruns
+                .iter()
+                .map(|r| r.packings[k].top_pressure_pa)
+                .collect();
+            let (pn, pl) = (a.top_pressure_pa, b.top_pressure_pa);
+            if deg == 30.0 {
+                assert!(
+                    pl > 1e8,
+                    "LIGGGHTS pressure {pl} Pa: the bed carries no load"
+                );
+                judge("top pressure (Pa)", deg, pn, &again, pl, 0.10, true);
+            } else {
+                eprintln!(
+                    "  top pressure at {deg} % (shown, not a 6c criterion): native {pn:.4e} (re-runs {}), liggghts {pl:.4e} Pa, ratio {:.4}",
+                    sci(&again),
+                    pn / pl
+                );
+            }
+        }
+    }
+}

@@ -91,6 +91,7 @@ fn clump_volume_is_counted_once() {
         centre_m: centre,
         quaternion: q,
         velocity_m_s: [0.0; 3],
+        angular_velocity_rad_s: [0.0; 3],
         semi_axes_m: layout.semi_axes_m,
     };
     let axis = body.long_axis();

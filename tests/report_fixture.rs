@@ -73,6 +73,7 @@ fn packing(d: f64, layout: &ClumpLayout) -> Packing {
             centre_m: centre,
             quaternion: q,
             velocity_m_s: [0.0, 0.0, -0.01 * d / 30.0],
+            angular_velocity_rad_s: [0.0; 3],
             semi_axes_m: layout.semi_axes_m,
         };
         let axis = body.long_axis();

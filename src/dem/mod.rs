@@ -176,7 +176,9 @@ pub fn run(params: &DemParams, progress: &mut dyn FnMut(DemProgress)) -> Result<
 /// Spheres without a body become sphere particles; the spheres of each body become a
 /// clump rebuilt with [`ClumpLayout::ellipsoid`] from the body's semi-axes and its
 /// sphere count, placed at the body's centre and orientation. Bonds (if enabled) are
-/// formed on this packing. Velocities are taken from the packing, spins start at zero.
+/// formed on this packing. Velocities are taken from the packing, and so are the
+/// bodies' spins ([`crate::model::Body::angular_velocity_rad_s`]); sphere particles
+/// start without spin (a `Sphere` records none).
 pub fn calender_from(
     params: &DemParams,
     settled: &Packing,
@@ -197,8 +199,8 @@ pub fn calender_from(
             params.box_side_m
         )));
     }
-    // (shape, position, orientation, velocity) of each body to add.
-    type Placed = (Template, [f64; 3], [f64; 4], [f64; 3]);
+    // (shape, position, orientation, velocity, spin) of each body to add.
+    type Placed = (Template, [f64; 3], [f64; 4], [f64; 3], [f64; 3]);
     let mut templates: Vec<Placed> = Vec::new();
     let mut per_body: Vec<usize> = vec![0; settled.bodies.len()];
     let mut vol_err = None;
@@ -213,6 +215,7 @@ pub fn calender_from(
                     s.position_m,
                     [1.0, 0.0, 0.0, 0.0],
                     s.velocity_m_s,
+                    [0.0; 3],
                 ))
             }
             Some(k) if k < per_body.len() => per_body[k] += 1,
@@ -234,18 +237,13 @@ pub fn calender_from(
             body.centre_m,
             vec3::qnormalize(body.quaternion),
             body.velocity_m_s,
+            body.angular_velocity_rad_s,
         ));
     }
     let ts: Vec<Template> = templates.iter().map(|t| t.0.clone()).collect();
     let mut sys = new_system(params, &ts);
-    for (t, pos, q, v) in &templates {
-        sys.add_body(
-            t,
-            [pos[0], pos[1], pos[2] - settled.bottom_z_m],
-            *q,
-            *v,
-            [0.0; 3],
-        );
+    for (t, pos, q, v, w) in &templates {
+        sys.add_body(t, [pos[0], pos[1], pos[2] - settled.bottom_z_m], *q, *v, *w);
     }
     let formed = form_bonds(params, &mut sys, progress);
     let cal = calender::calender(&mut sys, params, progress);

@@ -92,6 +92,7 @@ pub fn packing(sys: &System, degree_pct: f64, box_z: f64, bonds: bool) -> Packin
                 centre_m: b.pos[k],
                 quaternion: b.quat[k],
                 velocity_m_s: b.vel[k],
+                angular_velocity_rad_s: b.omega[k],
                 semi_axes_m: b.semi_axes[k],
             });
         }

@@ -33,8 +33,16 @@ pub struct Body {
     pub quaternion: [f64; 4],
     #[serde(default)]
     pub velocity_m_s: [f64; 3],
+    /// Angular velocity in the lab frame, rad/s (zero when the engine did not record
+    /// it; not written when zero, so packings without spins read and hash as before).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub angular_velocity_rad_s: [f64; 3],
     /// Ellipsoid semi-axes (long, short, short) the clump represents.
     pub semi_axes_m: [f64; 3],
+}
+
+fn is_zero(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| *x == 0.0)
 }
 
 impl Body {
@@ -118,8 +126,20 @@ mod tests {
             centre_m: [0.0; 3],
             quaternion: q,
             velocity_m_s: [0.0; 3],
+            angular_velocity_rad_s: [0.0; 3],
             semi_axes_m: [1.5, 1.0, 1.0],
         }
+    }
+
+    #[test]
+    fn spin_is_written_only_when_recorded() {
+        let mut b = body([1.0, 0.0, 0.0, 0.0]);
+        let j = serde_json::to_string(&b).unwrap();
+        assert!(!j.contains("angular_velocity"), "{j}");
+        assert_eq!(serde_json::from_str::<Body>(&j).unwrap(), b);
+        b.angular_velocity_rad_s = [1.5, -2.0, 3e3];
+        let j = serde_json::to_string(&b).unwrap();
+        assert_eq!(serde_json::from_str::<Body>(&j).unwrap(), b);
     }
 
     #[test]

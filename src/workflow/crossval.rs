@@ -14,7 +14,12 @@
 //!   pressure is at all (`dem-native-compat/dem/spread.json`, printed as a
 //!   `not compared:` line): on a 30-sphere bed before jamming (~12 % strain) it is
 //!   not, by up to ~100 % (docs/dem.md). Where that self-spread exceeds the pressure
-//!   tolerance the row is shown but not judged (`CrossvalTable::mark_self_spread`);
+//!   tolerance the row is shown but not judged (`CrossvalTable::mark_self_spread`).
+//!   A bed of ellipsoids (clumps) goes the other way, because LIGGGHTS-PUBLIC's
+//!   `read_data` cannot build `fix multisphere` bodies: LIGGGHTS settles and
+//!   calenders (the run itself, or `dem-liggghts/` for a native run) and the native
+//!   engine calenders LIGGGHTS' degree-0 packing (label
+//!   [`NATIVE_COMPAT_CLUMP_LABEL`]); the table adds the mean inclination per degree;
 //! - `flow-<other>/`: the run's own packings and pore voxels, solved with the
 //!   other flow engine.
 //!
@@ -250,6 +255,11 @@ fn order(
 /// under the model LIGGGHTS-PUBLIC runs (no binder bonds, `liggghts_compat` contacts).
 pub const NATIVE_COMPAT_LABEL: &str = "native(compat, no bonds)";
 
+/// The same for a bed of clumps, which LIGGGHTS settles and the native engine
+/// calenders from LIGGGHTS' degree-0 packing (LIGGGHTS-PUBLIC's `read_data` cannot
+/// build `fix multisphere` bodies, so the native settled bed cannot be handed over).
+pub const NATIVE_COMPAT_CLUMP_LABEL: &str = "native(compat, no bonds, liggghts bed)";
+
 /// The case both DEM engines calender in the crossval: the user's case with
 /// binder bonds off, `contact.liggghts_compat = true` (LIGGGHTS-PUBLIC 3.8 has no
 /// bond model and its `edinburgh` damping differs from eq. 5) and one time step for
@@ -264,6 +274,48 @@ pub fn like_for_like_case(case: &Case) -> Result<Case> {
         c.dem.timestep_s = crate::engine::liggghts::LiggghtsParams::from_case(case)?.timestep_s;
     }
     Ok(c)
+}
+
+/// Settle and calender with LIGGGHTS under `case` in the run directory `rd`
+/// (skipped when its manifest already records this case), then voxelise: the
+/// LIGGGHTS side of a clump bed, whose degree-0 packing the native side calenders.
+fn liggghts_full_side(rd: &RunDir, case: &Case, plan: &Path, quiet: bool) -> Result<()> {
+    let text = crate::case::resolved::to_resolved_toml(case)?;
+    super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
+    copy_file(plan, &rd.plan())?;
+    let inputs: BTreeMap<String, String> = [
+        ("settled".to_string(), "settled by liggghts".to_string()),
+        ("case".to_string(), hash_json(case)),
+    ]
+    .into();
+    let current = Manifest::read(&rd.dem()).is_some_and(|m| {
+        m.inputs == inputs || m.notes.iter().any(|n| n.contains(&hash_json(&inputs)))
+    });
+    if !current {
+        let _ = std::fs::remove_file(rd.dem().join(MANIFEST));
+        let out = engines::run_dem(DemEngine::Liggghts, case, rd, &mut |_, _| {})?;
+        super::run::write_dem_outputs(rd, &out)?;
+        let mut m = Manifest::new(
+            "dem",
+            "",
+            engines::dem_engine_name(DemEngine::Liggghts),
+            &out.engine_version,
+            inputs.clone(),
+        );
+        m.notes = out.notes;
+        m.notes.push(format!(
+            "crossval: settled and calendered a bed of the main run's case with LIGGGHTS for the native engine to calender (inputs {})",
+            hash_json(&inputs)
+        ));
+        m.write(&rd.dem())?;
+    }
+    let opts = RunOptions {
+        dem: Some(DemEngine::Liggghts),
+        stop_after: Some(Stage::Pore),
+        quiet,
+        ..RunOptions::default()
+    };
+    pore_only(rd, case, DemEngine::Liggghts, &opts)
 }
 
 /// Calender `settled` with `engine` under `case` in the run directory `rd`
@@ -323,7 +375,8 @@ fn calender_side(
 
 /// The DEM table: the run's settled bed (its first-degree packing) calendered by
 /// the native engine and by LIGGGHTS under [`like_for_like_case`] (a LIGGGHTS run
-/// is its own LIGGGHTS side). Returns the table and info lines (the run's own
+/// is its own LIGGGHTS side). A bed of clumps goes the other way
+/// ([`dem_clumps_like_for_like`]). Returns the table and info lines (the run's own
 /// DEM when it used another model: shown, never compared).
 fn dem_like_for_like(
     run_dir: &RunDir,
@@ -332,6 +385,9 @@ fn dem_like_for_like(
     tol: &Tolerances,
     quiet: bool,
 ) -> Result<(CrossvalTable, Vec<String>)> {
+    if case.particles.shape == crate::case::schema::Shape::Ellipsoid {
+        return dem_clumps_like_for_like(run_dir, case, dem_engine, tol, quiet);
+    }
     let ll = like_for_like_case(case)?;
     let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
     let settled: Packing = read_json(&run_dir.packing(first))?;
@@ -375,6 +431,77 @@ fn dem_like_for_like(
             .collect();
         info.push(format!(
             "dem: the run's own native DEM (bonds {}, {} contacts) is a different model from LIGGGHTS' and is shown only: top pressure {}",
+            if case.bonds.enabled { "on" } else { "off" },
+            if case.contact.liggghts_compat {
+                "liggghts_compat"
+            } else {
+                "seed"
+            },
+            p.join(", ")
+        ));
+    }
+    let mut table = compare(&native, &liggghts, tol);
+    table.mark_self_spread("top_pressure_pa", &spread);
+    Ok((table, info))
+}
+
+/// The DEM table of a bed of clumps (parity 6c): LIGGGHTS settles and calenders
+/// (a LIGGGHTS run is its own LIGGGHTS side; for a native run it runs in
+/// `crossval/dem-liggghts/`), and the native engine calenders LIGGGHTS' degree-0
+/// packing (`crossval/dem-native-compat/`), both under [`like_for_like_case`].
+/// LIGGGHTS-PUBLIC cannot take the native settled bed: `read_data` cannot build
+/// `fix multisphere` bodies. The table has porosity, top pressure and mean
+/// inclination per degree; the native self-spread is measured on LIGGGHTS' bed. A
+/// native run's own DEM settled another bed: shown, never compared.
+fn dem_clumps_like_for_like(
+    run_dir: &RunDir,
+    case: &Case,
+    dem_engine: DemEngine,
+    tol: &Tolerances,
+    quiet: bool,
+) -> Result<(CrossvalTable, Vec<String>)> {
+    let ll = like_for_like_case(case)?;
+    let lig_root = match dem_engine {
+        DemEngine::Liggghts => run_dir.root.clone(),
+        DemEngine::Native => {
+            let rd = RunDir::new(run_dir.crossval().join("dem-liggghts"));
+            liggghts_full_side(&rd, &ll, &run_dir.plan(), quiet)?;
+            rd.root
+        }
+    };
+    let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
+    let settled: Packing = read_json(&RunDir::new(lig_root.clone()).packing(first))?;
+    let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
+    calender_side(
+        &native_rd,
+        &ll,
+        DemEngine::Native,
+        &settled,
+        &run_dir.plan(),
+        quiet,
+    )?;
+    let native = dem_inputs_of(NATIVE_COMPAT_CLUMP_LABEL, &native_rd.root)?;
+    let liggghts = dem_inputs_of("liggghts", &lig_root)?;
+    let (spread_line, spread) = self_spread(&native_rd, &ll, &settled, &native)?;
+    let mut info = vec![
+        format!(
+            "dem: a bed of clumps: LIGGGHTS settled it ({} bodies) and both engines calendered LIGGGHTS' degree-0 packing (LIGGGHTS-PUBLIC's read_data cannot build fix multisphere bodies, so the native settled bed cannot be handed to it)",
+            settled.bodies.len()
+        ),
+        spread_line,
+    ];
+    if dem_engine == DemEngine::Native {
+        let own = dem_inputs_of("native", &run_dir.root)?;
+        let p: Vec<String> = own
+            .degrees
+            .iter()
+            .filter_map(|d| {
+                d.top_pressure_pa
+                    .map(|p| format!("{} %: {p:.4e} Pa", format_degree(d.degree_pct)))
+            })
+            .collect();
+        info.push(format!(
+            "dem: the run's own native DEM settled a different bed (and ran bonds {}, {} contacts): shown only, top pressure {}",
             if case.bonds.enabled { "on" } else { "off" },
             if case.contact.liggghts_compat {
                 "liggghts_compat"

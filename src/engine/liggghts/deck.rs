@@ -172,8 +172,10 @@ fn dump_columns(p: &LiggghtsParams) -> (String, String) {
     let mut cols = "id type radius x y z vx vy vz".to_string();
     let mut fmt = "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g".to_string();
     if clump {
-        cols.push_str(" mol");
-        fmt.push_str(" %d");
+        // Body id, and the spin (LIGGGHTS gives every sub-sphere its body's ω):
+        // a settled bed handed to the native engine carries it along.
+        cols.push_str(" mol omegax omegay omegaz");
+        fmt.push_str(" %d %.17g %.17g %.17g");
     }
     (cols, fmt)
 }

@@ -8,7 +8,9 @@
 //!
 //! Entry points: [`prepare`] writes the case directory; [`run`] runs it and
 //! returns the packings; [`calender_from`] calenders a given settled packing
-//! (e.g. the native engine's, for cross-validation; spheres only).
+//! (e.g. the native engine's, for cross-validation; spheres only: LIGGGHTS-PUBLIC's
+//! `read_data` builds no `fix multisphere` bodies, so a clump bed goes the other way,
+//! `dem::calender_from` on LIGGGHTS' settled packing).
 //!
 //! What LIGGGHTS cannot do, said in [`LiggghtsOutput::notes`]: no binder bonds
 //! (approximated by EEPA adhesion), its eq. 5 damping is overdamped, tangential

@@ -8,7 +8,9 @@
 //! between its two farthest sub-spheres; the quaternion is the shortest-arc
 //! rotation taking body x onto that axis (the roll about the symmetry axis is
 //! not recoverable from sphere positions and does not matter for an
-//! axisymmetric clump).
+//! axisymmetric clump). Its velocity is the mean sub-sphere velocity and its
+//! spin the sub-spheres' `omegax omegay omegaz` (every sub-sphere of a
+//! `fix multisphere` body carries the body's ω), zero in older dumps without them.
 
 use super::params::LiggghtsParams;
 use crate::io::liggghts_dump::{read_dump, DumpFrame};
@@ -199,6 +201,17 @@ pub fn packing_from_frame(
 ) -> Result<Packing> {
     let cols = frame.require_columns(path, &["id", "radius", "x", "y", "z", "vx", "vy", "vz"])?;
     let mol = frame.column("mol");
+    // Spin of each sub-sphere (= its body's ω in fix multisphere); dumps written
+    // before calsim recorded it have no such columns and give zero spins.
+    let omega = match (
+        frame.column("omegax"),
+        frame.column("omegay"),
+        frame.column("omegaz"),
+    ) {
+        (Some(x), Some(y), Some(z)) => Some([x, y, z]),
+        _ => None,
+    };
+    let mut spins: Vec<[f64; 3]> = Vec::with_capacity(frame.n_atoms());
     let l = p.box_side_m;
     let o = p.origin_xy_m();
     let wrap = |x: f64| {
@@ -220,6 +233,7 @@ pub fn packing_from_frame(
                 by_body.entry(b as u64).or_default().push(spheres.len());
             }
         }
+        spins.push(omega.map_or([0.0; 3], |c| [r[c[0]], r[c[1]], r[c[2]]]));
         spheres.push(Sphere {
             id,
             body: None,
@@ -248,10 +262,14 @@ pub fn packing_from_frame(
         let n = unwrapped.len() as f64;
         let mut c = [0.0; 3];
         let mut v = [0.0; 3];
+        let mut w = [0.0; 3];
         for (k, u) in members.iter().zip(&unwrapped) {
             for a in 0..3 {
                 c[a] += u[a] / n;
+                // The layout is symmetric about the centre of mass, so the mean
+                // sub-sphere velocity is the body's (the ω × arm terms cancel).
                 v[a] += spheres[*k].velocity_m_s[a] / n;
+                w[a] += spins[*k][a] / n;
             }
         }
         // Farthest pair of sub-spheres → long axis.
@@ -286,6 +304,7 @@ pub fn packing_from_frame(
             centre_m: [c[0].rem_euclid(l), c[1].rem_euclid(l), c[2]],
             quaternion: shortest_arc_from_x(best.1),
             velocity_m_s: v,
+            angular_velocity_rad_s: w,
             semi_axes_m: semi,
         });
     }
@@ -365,6 +384,7 @@ mod tests {
                 centre_m: [0.0; 3],
                 quaternion: q,
                 velocity_m_s: [0.0; 3],
+                angular_velocity_rad_s: [0.0; 3],
                 semi_axes_m: [1.0; 3],
             };
             let got = b.long_axis();
@@ -372,6 +392,78 @@ mod tests {
             for k in 0..3 {
                 assert!((got[k] - axis[k] / n).abs() < 1e-12, "{axis:?} → {got:?}");
             }
+        }
+    }
+
+    /// One 9-sphere clump written as `fix multisphere` dumps it (sub-sphere velocities
+    /// v + ω × r, every sub-sphere carrying the body's ω): the parsed body has the
+    /// centre, long axis, velocity and spin it was built with.
+    #[test]
+    fn clump_body_state_from_its_sub_spheres() {
+        let mut p = LiggghtsParams::defaults();
+        p.shape = super::super::params::ParticleShape::Ellipsoid {
+            aspect_ratio: 1.5,
+            spheres_per_particle: 9,
+        };
+        p.sizes = vec![super::super::params::SizeClass {
+            diameter_m: 12e-6,
+            count: 1,
+        }];
+        p.box_side_m = 50e-6;
+        let layout = p.clump(12e-6).unwrap().unwrap();
+        let (c, v, w) = (
+            [49e-6, 20e-6, 9e-6],
+            [0.01, -0.02, 0.005],
+            [300.0, -150.0, 80.0],
+        );
+        let axis = {
+            let a: [f64; 3] = [0.6, 0.48, 0.64];
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            [a[0] / n, a[1] / n, a[2] / n]
+        };
+        let o = p.origin_xy_m();
+        let mut values = Vec::new();
+        for (i, s) in layout.spheres.iter().enumerate() {
+            let r = [0, 1, 2].map(|k| s.offset_m[0] * axis[k]);
+            let cross = [
+                w[1] * r[2] - w[2] * r[1],
+                w[2] * r[0] - w[0] * r[2],
+                w[0] * r[1] - w[1] * r[0],
+            ];
+            // Positions in LIGGGHTS' shifted box; the last sphere lies beyond x = L.
+            let x = [0, 1, 2].map(|k| c[k] + r[k] + if k < 2 { o } else { 0.0 });
+            values.extend([(i + 1) as f64, 1.0, s.radius_m, x[0], x[1], x[2]]);
+            values.extend([0, 1, 2].map(|k| v[k] + cross[k]));
+            values.push(7.0);
+            values.extend(w);
+        }
+        let frame = DumpFrame {
+            timestep: 0,
+            box_bounds: [[o, o + 50e-6], [o, o + 50e-6], [-1e-5, 1e-4]],
+            boundary: vec!["pp".into(), "pp".into(), "ff".into()],
+            columns: "id type radius x y z vx vy vz mol omegax omegay omegaz"
+                .split(' ')
+                .map(String::from)
+                .collect(),
+            values,
+        };
+        let pk = packing_from_frame(&p, Path::new("x.dump"), &frame, 0.0, 3e-5, 0.0).unwrap();
+        assert_eq!(pk.bodies.len(), 1);
+        let b = &pk.bodies[0];
+        assert_eq!(b.semi_axes_m, layout.semi_axes_m);
+        for k in 0..3 {
+            let dc = (b.centre_m[k] - c[k]).abs();
+            assert!(dc < 1e-17, "centre {:?}", b.centre_m);
+            assert!(
+                (b.velocity_m_s[k] - v[k]).abs() < 1e-15,
+                "{:?}",
+                b.velocity_m_s
+            );
+            assert!((b.angular_velocity_rad_s[k] - w[k]).abs() < 1e-12 * w[k].abs());
+            // The long axis up to its sign.
+            let a = b.long_axis();
+            let sign = a[0].signum() * axis[0].signum();
+            assert!((a[k] * sign - axis[k]).abs() < 1e-12, "{a:?}");
         }
     }
 
