@@ -10,11 +10,15 @@
 //! - [`operators`]: the matrix-free 7-point operator both are built from.
 //! - [`multigrid`]: the geometric-aggregation multigrid preconditioner.
 //! - [`schur`]: [`schur::Bfbt`], the BFBt pressure Schur-complement preconditioner.
+//! - [`subvoxel`]: [`SolidSurfaces`], sub-voxel no-slip walls from a packing's analytic
+//!   surfaces (Shortley–Weller wall distances), enabled with [`NativeStokes::with_surfaces`].
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`params`]: `…Params` / `…Info` structs.
 //!
 //! Everything is `f64` arithmetic (operator weights stored as exact `f32` integers, except the
-//! optional scaled BFBt, whose `f32`-rounded weights only enter a preconditioner), rayon
+//! optional scaled BFBt, whose `f32`-rounded weights only enter a preconditioner, and the
+//! sub-voxel wall terms 1/θ, rounded to `f32` once when the operator is built, so the
+//! operator MINRES solves is that rounded, still symmetric one), rayon
 //! parallel, and bit-identical for any number of threads.
 
 pub mod diffusion;
@@ -24,6 +28,7 @@ pub mod operators;
 pub mod params;
 pub mod schur;
 pub mod stokes;
+pub mod subvoxel;
 
 pub use diffusion::{
     effective_diffusivity, effective_transport, tortuosity_factor, tortuosity_factor_default,
@@ -33,3 +38,4 @@ pub use params::{
     StokesParams,
 };
 pub use stokes::{darcy_permeability, NativeStokes};
+pub use subvoxel::{SolidSurfaces, SubvoxelInfo};

@@ -54,6 +54,12 @@ pub struct StokesParams {
     /// 1, 1.25, 1.5, 2 (+1.0 % / +1.4 % at N = 32 against +4.3 % / +5.4 % for 1.5, see
     /// docs/validation.md). Faces with both cells solid always use 2 (wall at h/2).
     pub edge_wall_coefficient: f64,
+    /// Lower bound of the wall fraction θ of a sub-voxel wall ([`super::subvoxel`]; only used
+    /// when the solver has analytic surfaces): the wall term is 1/max(θ, this). A wall almost
+    /// on the node would make its diagonal entry unbounded (the node value is then ≈ 0
+    /// anyway); bounding it keeps the velocity block's diagonal within 1/this of its
+    /// staircase range for the multigrid smoother and the pressure preconditioner.
+    pub subvoxel_min_fraction: f64,
     /// Approximation of the pressure Schur complement used in the block preconditioner.
     /// Default `Auto`: on the 128³ random packing BFBt took 80 MINRES iterations and
     /// 107 CPU s against 245 and 180 for the identity; on the dilute SC arrays the identity
@@ -117,6 +123,7 @@ impl Default for StokesParams {
             max_iterations: 4000,
             check_every: 5,
             edge_wall_coefficient: 1.0,
+            subvoxel_min_fraction: 0.1,
             pressure: PressurePreconditioner::Auto,
             bfbt: BfbtParams::default(),
             multigrid: MultigridParams::default(),

@@ -65,23 +65,42 @@ use super::multigrid::Multigrid;
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
 use super::schur::{self, Bfbt};
+use super::subvoxel::{Crossing, SegmentFrame, SolidSurfaces, SubvoxelInfo};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
 };
 use crate::{Error, Result};
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The native voxel Stokes engine.
 #[derive(Debug, Clone, Default)]
 pub struct NativeStokes {
     params: StokesParams,
+    /// Analytic solid surfaces for sub-voxel walls ([`super::subvoxel`]); `None`: staircase.
+    surfaces: Option<Arc<SolidSurfaces>>,
 }
 
 impl NativeStokes {
-    /// An engine with the given settings.
+    /// An engine with the given settings (staircase walls).
     pub fn new(params: StokesParams) -> Self {
-        NativeStokes { params }
+        NativeStokes {
+            params,
+            surfaces: None,
+        }
+    }
+
+    /// The same engine with sub-voxel no-slip walls from `surfaces` ([`super::subvoxel`]),
+    /// which must belong to the grid of every request it then solves (same shape).
+    pub fn with_surfaces(mut self, surfaces: SolidSurfaces) -> Self {
+        self.surfaces = Some(Arc::new(surfaces));
+        self
+    }
+
+    /// The analytic surfaces, when sub-voxel walls are on.
+    pub fn surfaces(&self) -> Option<&SolidSurfaces> {
+        self.surfaces.as_deref()
     }
 
     /// Its settings.
@@ -98,8 +117,8 @@ impl FlowSolver for NativeStokes {
     fn solve(&self, request: &FlowRequest<'_>) -> Result<(FlowField, FlowSolveInfo)> {
         let threads = request.threads.max(1);
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-            Ok(pool) => pool.install(|| solve_stokes(request, &self.params)),
-            Err(_) => solve_stokes(request, &self.params),
+            Ok(pool) => pool.install(|| solve_stokes(request, &self.params, self.surfaces())),
+            Err(_) => solve_stokes(request, &self.params, self.surfaces()),
         }
     }
 }
@@ -325,7 +344,8 @@ fn build_system(
     boundary: BoundaryKind,
     reservoir: usize,
     params: &StokesParams,
-) -> System {
+    surfaces: Option<&SolidSurfaces>,
+) -> (System, Option<SubvoxelInfo>) {
     let mut n = shape;
     let mut periodic = [true; 3];
     let fluid: Vec<bool> = match boundary {
@@ -370,6 +390,41 @@ fn build_system(
         bfbt: None,
     };
 
+    let frame = SegmentFrame {
+        periodic,
+        open_axis: (boundary == BoundaryKind::InletOutlet).then_some((flow, reservoir)),
+    };
+    let mut sv = SubvoxelInfo::default();
+    let min_theta = params.subvoxel_min_fraction;
+    // Wall coefficient of a closed stencil arm: the staircase value, or 1/θ from the analytic
+    // surfaces (Shortley–Weller, see `subvoxel`), which equals 2 / 1 for θ = ½ / 1.
+    let mut wall = |a: usize, f: [usize; 3], b: usize, up: bool, staircase: f64| -> f64 {
+        let Some(s) = surfaces else {
+            return staircase;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        match s.crossing(&frame, node, b, up) {
+            Crossing::At(t) => {
+                sv.walls += 1;
+                let t = if t < min_theta {
+                    sv.clamped += 1;
+                    min_theta
+                } else {
+                    t
+                };
+                sv.mean_theta += t;
+                1.0 / t
+            }
+            Crossing::Missed => {
+                sv.missed += 1;
+                staircase
+            }
+            Crossing::Inside => {
+                sv.inside += 1;
+                staircase
+            }
+        }
+    };
     // Dirichlet inlet value of a closed face (1 in lattice units on the inlet plane).
     let inlet = |a: usize, f: [usize; 3]| -> f64 {
         if boundary == BoundaryKind::InletOutlet && a == flow && f[a] == 0 {
@@ -435,16 +490,23 @@ fn build_system(
                                             op.w[b][fi] = 1.0;
                                         }
                                     } else if b == a {
-                                        diag += 1.0;
-                                        rhs += inlet(a, g);
+                                        let v = inlet(a, g);
+                                        // The inlet plane is a given velocity, not a wall.
+                                        diag += if v != 0.0 {
+                                            1.0
+                                        } else {
+                                            wall(a, f, b, up, 1.0)
+                                        };
+                                        rhs += v;
                                     } else {
                                         let (gl, gh) = sys.face_cells(a, g);
                                         let both_solid = !sys.is_fluid(gl) && !sys.is_fluid(gh);
-                                        diag += if both_solid {
+                                        let staircase = if both_solid {
                                             2.0
                                         } else {
                                             params.edge_wall_coefficient
                                         };
+                                        diag += wall(a, f, b, up, staircase);
                                     }
                                 }
                             }
@@ -496,7 +558,13 @@ fn build_system(
             }
         }
     }
-    sys
+    let info = surfaces.map(|_| {
+        if sv.walls > 0 {
+            sv.mean_theta /= sv.walls as f64;
+        }
+        sv
+    });
+    (sys, info)
 }
 
 /// Lattice superficial velocity: total flow-direction flux over all face layers.
@@ -618,8 +686,24 @@ fn validate(request: &FlowRequest<'_>) -> Result<()> {
 fn solve_stokes(
     request: &FlowRequest<'_>,
     params: &StokesParams,
+    surfaces: Option<&SolidSurfaces>,
 ) -> Result<(FlowField, FlowSolveInfo)> {
     validate(request)?;
+    if let Some(s) = surfaces {
+        if s.shape() != request.grid.shape {
+            return Err(Error::Usage(format!(
+                "native Stokes solver: the sub-voxel surfaces belong to a {:?} grid, the request's grid is {:?}",
+                s.shape(),
+                request.grid.shape
+            )));
+        }
+        let m = params.subvoxel_min_fraction;
+        if !(m > 0.0 && m <= 0.5) {
+            return Err(Error::Usage(format!(
+                "native Stokes solver: subvoxel_min_fraction must be in (0, 0.5], got {m}"
+            )));
+        }
+    }
     let t0 = Instant::now();
     let grid = request.grid;
     let flow = request.direction.index();
@@ -628,13 +712,14 @@ fn solve_stokes(
     } else {
         0
     };
-    let sys = build_system(
+    let (sys, subvoxel) = build_system(
         request.fluid,
         grid.shape,
         flow,
         request.boundary,
         reservoir,
         params,
+        surfaces,
     );
     let setup_s = t0.elapsed().as_secs_f64();
 
@@ -824,6 +909,21 @@ fn solve_stokes(
         }
         .into(),
     );
+    extra.insert(
+        "walls".into(),
+        if subvoxel.is_some() {
+            "sub-voxel (analytic surfaces, Shortley-Weller 1/theta)"
+        } else {
+            "staircase"
+        }
+        .into(),
+    );
+    if let Some(sv) = &subvoxel {
+        extra.insert(
+            "subvoxel".into(),
+            serde_json::to_value(sv).unwrap_or_default(),
+        );
+    }
     extra.insert("multigrid_levels".into(), (sys.mg[0].depth() as u64).into());
     extra.insert("setup_s".into(), setup_s.into());
     extra.insert(
