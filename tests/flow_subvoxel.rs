@@ -375,3 +375,121 @@ fn surfaces_of_another_grid_are_rejected() {
         .unwrap_err();
     assert!(err.to_string().contains("sub-voxel surfaces"), "{err}");
 }
+
+/// One direction of a packing at one voxel size, solved as `calsim run` does (plate layers
+/// for x, y; inlet-outlet or periodic per the case), staircase or sub-voxel:
+/// (k over the bed cross-section, MINRES iterations, CPU s of the solve, wall counts).
+fn packing_direction(
+    packing: &calsim::model::Packing,
+    flow: &calsim::case::Flow,
+    voxel_m: f64,
+    axis: Axis,
+    subvoxel: bool,
+    min_theta: f64,
+) -> (f64, usize, f64, String) {
+    let bed = calsim::pore::voxelise(packing, voxel_m);
+    let (grid, area) = if axis == Axis::Z {
+        (bed, 1.0)
+    } else {
+        let w = calsim::pore::plates::with_plate_walls(&bed);
+        (w.grid, w.area_factor)
+    };
+    let bc = if axis == Axis::Z {
+        flow.boundary_z
+    } else {
+        flow.boundary_xy
+    };
+    let fluid = calsim::pore::connected_fluid(
+        &grid,
+        axis,
+        calsim::metrics::transport::solve_periodicity(axis, bc),
+    );
+    let params = StokesParams {
+        subvoxel_min_fraction: min_theta,
+        ..StokesParams::default()
+    };
+    let mut solver = NativeStokes::new(params);
+    if subvoxel {
+        solver = solver.with_surfaces(SolidSurfaces::from_packing(packing, &grid, axis != Axis::Z));
+    }
+    let mut req = request(&grid, &fluid, axis, bc, 2);
+    req.reservoir_voxels = flow.reservoir_voxels;
+    let cpu0 = cpu_seconds();
+    let (field, info) = solver.solve(&req).unwrap();
+    let cpu = cpu_seconds() - cpu0;
+    assert!(info.converged, "{axis} {voxel_m}");
+    (
+        darcy_permeability(&field) * area,
+        info.iterations,
+        cpu,
+        fallback(&info),
+    )
+}
+
+/// The demo packing study of docs/validation.md: `CALSIM_SV_DEMO=<run dir of calsim demo>`
+/// (e.g. `calsim demo -o /tmp/sv-demo` → `/tmp/sv-demo/run`), `CALSIM_SV_DEGREES=0,30`,
+/// `CALSIM_SV_SIZES=1,0.5` (µm; the last is the reference), `CALSIM_SV_MIN=0.1`.
+#[test]
+#[ignore]
+fn demo_packing_staircase_vs_subvoxel() {
+    let Ok(dir) = std::env::var("CALSIM_SV_DEMO") else {
+        eprintln!("set CALSIM_SV_DEMO to a demo run directory");
+        return;
+    };
+    let dir = std::path::PathBuf::from(dir);
+    let case = calsim::case::load::load_case(&dir.join("case.resolved.toml"))
+        .unwrap()
+        .case;
+    let list = |var: &str, default: &str| -> Vec<f64> {
+        std::env::var(var)
+            .unwrap_or_else(|_| default.into())
+            .split(',')
+            .map(|s| s.trim().parse().unwrap())
+            .collect()
+    };
+    let degrees = list("CALSIM_SV_DEGREES", "0,30");
+    let sizes = list("CALSIM_SV_SIZES", "1,0.5");
+    let min_theta = list("CALSIM_SV_MIN", "0.1")[0];
+    let axes: Vec<Axis> = std::env::var("CALSIM_SV_AXES")
+        .unwrap_or_else(|_| "x,y,z".into())
+        .split(',')
+        .map(|s| match s.trim() {
+            "x" => Axis::X,
+            "y" => Axis::Y,
+            _ => Axis::Z,
+        })
+        .collect();
+    println!("| degree | axis | voxel µm | walls | k (m²) | vs finest staircase | MINRES it | CPU s | wall terms |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for deg in degrees {
+        let name = calsim::workflow::format_degree(deg);
+        let text = std::fs::read_to_string(dir.join(format!("dem/packing-{name}.json"))).unwrap();
+        let packing: calsim::model::Packing = serde_json::from_str(&text).unwrap();
+        for &axis in &axes {
+            let mut rows = Vec::new();
+            for (si, &s) in sizes.iter().enumerate() {
+                let last = si + 1 == sizes.len();
+                for sv in [false, true] {
+                    if last && sv && std::env::var("CALSIM_SV_FINE_SUBVOXEL").is_err() {
+                        continue;
+                    }
+                    let r = packing_direction(&packing, &case.flow, s * 1e-6, axis, sv, min_theta);
+                    rows.push((s, sv, r));
+                }
+            }
+            let reference = rows
+                .iter()
+                .rev()
+                .find(|(_, sv, _)| !sv)
+                .map(|(_, _, r)| r.0)
+                .unwrap();
+            for (s, sv, (k, it, cpu, counts)) in rows {
+                println!(
+                    "| {name} | {axis} | {s} | {} | {k:.4e} | {:+.2} % | {it} | {cpu:.2} | {counts} |",
+                    if sv { "sub-voxel" } else { "staircase" },
+                    (k / reference - 1.0) * 100.0
+                );
+            }
+        }
+    }
+}

@@ -356,6 +356,16 @@ pub struct Flow {
     pub boundary_z: crate::model::BoundaryKind,
     /// Open voxel layers added at each end for inlet-outlet flow.
     pub reservoir_voxels: usize,
+    /// Native engine only: no-slip walls at the analytic particle and plate surfaces of the
+    /// degree's packing (sub-voxel, `crate::flow::subvoxel`) instead of on voxel faces. The
+    /// OpenFOAM engine ignores it (staircase voxel mesh). Not written when false, so cases
+    /// and run hashes from before the key existed stay the same.
+    #[serde(skip_serializing_if = "is_false")]
+    pub subvoxel: bool,
+}
+
+fn is_false(v: &bool) -> bool {
+    !*v
 }
 
 impl Default for Flow {
@@ -369,6 +379,7 @@ impl Default for Flow {
             boundary_xy: crate::model::BoundaryKind::Periodic,
             boundary_z: crate::model::BoundaryKind::InletOutlet,
             reservoir_voxels: 4,
+            subvoxel: false,
         }
     }
 }

@@ -183,6 +183,9 @@ pub struct FlowItem<'a> {
     pub dir: PathBuf,
     pub log_dir: PathBuf,
     pub threads: usize,
+    /// The degree's packing: its analytic surfaces give the native engine sub-voxel walls
+    /// when `[flow] subvoxel = true` (required then; ignored otherwise).
+    pub packing: Option<&'a Packing>,
 }
 
 /// Transport options of a case's `[flow]` block.
@@ -223,6 +226,30 @@ pub fn factor_fn(grid: &VoxelGrid, fluid: &[bool], axis: Axis) -> Result<(f64, u
     crate::flow::tortuosity_factor_default(grid, fluid, axis)
 }
 
+/// The flow solver of an item on the grid it is solved on (`plates`: the grid carries the
+/// plate layers): with `[flow] subvoxel` the native engine gets the packing's surfaces.
+fn item_solver(
+    case: &Case,
+    item: &FlowItem<'_>,
+    grid: &VoxelGrid,
+    plates: bool,
+) -> Result<Box<dyn FlowSolver>> {
+    if !(case.flow.subvoxel && item.engine == FlowEngine::Native) {
+        return Ok(flow_solver(item.engine));
+    }
+    let packing = item.packing.ok_or_else(|| {
+        crate::Error::stage(
+            "flow",
+            "[flow] subvoxel = true needs the degree's packing (dem/packing-<deg>.json)",
+        )
+    })?;
+    let surfaces = crate::flow::SolidSurfaces::from_packing(packing, grid, plates);
+    Ok(Box::new(
+        crate::flow::NativeStokes::new(crate::flow::StokesParams::default())
+            .with_surfaces(surfaces),
+    ))
+}
+
 /// Solve one direction of one degree and compute its metrics.
 pub fn run_flow(
     case: &Case,
@@ -234,19 +261,30 @@ pub fn run_flow(
     };
     let mut opts = transport_options(case, workdir, Some(item.log_dir.clone()), item.threads);
     opts.axes = vec![item.axis];
-    let solver = flow_solver(item.engine);
     let factor: FactorFn<'_> = &factor_fn;
+    let note_ignored = |t: &mut DirectionTransport| {
+        if case.flow.subvoxel && item.engine != FlowEngine::Native {
+            t.extra.insert(
+                "subvoxel".into(),
+                serde_json::json!("ignored: [flow] subvoxel applies to the native engine only; this engine used staircase voxel walls"),
+            );
+        }
+    };
     if item.axis == Axis::Z {
+        let solver = item_solver(case, item, item.grid, false)?;
         let (mut t, field) =
             transport_direction(item.grid, item.axis, &opts, solver.as_ref(), Some(factor))?;
         add_effective_transport(&mut t, item.grid.porosity());
+        note_ignored(&mut t);
         return Ok((t, field));
     }
     // Along the bed the plates are walls: solve on the grid with plate layers
     // and rescale what is normalised by the whole cross-section.
     let walls = crate::pore::plates::with_plate_walls(item.grid);
+    let solver = item_solver(case, item, &walls.grid, true)?;
     let (mut t, field) =
         transport_direction(&walls.grid, item.axis, &opts, solver.as_ref(), Some(factor))?;
+    note_ignored(&mut t);
     t.permeability_m2 *= walls.area_factor;
     t.connected_porosity *= walls.area_factor;
     t.extra.insert(

@@ -379,6 +379,13 @@ fn run_flow_stage(
         let mut inputs = BTreeMap::new();
         inputs.insert("solid".to_string(), hash_file(&solid)?);
         inputs.insert("case.flow".to_string(), flow_hash.clone());
+        // Sub-voxel walls read the packing's surfaces: it is an input then.
+        let packing: Option<Packing> = if case.flow.subvoxel && engine == FlowEngine::Native {
+            inputs.insert("packing".to_string(), hash_file(&run_dir.packing(deg))?);
+            Some(read_json(&run_dir.packing(deg))?)
+        } else {
+            None
+        };
         if !opts.force && is_current(&dir, name, &inputs) && dir.join("transport.json").is_file() {
             bar.inc(&item);
             return Ok(false);
@@ -394,6 +401,7 @@ fn run_flow_stage(
                 dir: dir.clone(),
                 log_dir: run_dir.logs(),
                 threads,
+                packing: packing.as_ref(),
             };
             let (transport, field) = engines::run_flow(case, &fi)?;
             if let Some(f) = field {
