@@ -101,8 +101,13 @@ const ZH: [(f64, f64); 2] = [(0.216, 7.442), (FRAC_PI_6, 42.1)];
 fn fallback(info: &FlowSolveInfo) -> String {
     match info.extra.get("subvoxel") {
         Some(v) => format!(
-            "walls {} clamped {} missed {} inside {} mean θ {:.3}",
-            v["walls"], v["clamped"], v["missed"], v["inside"], v["mean_theta"]
+            "walls {} clamped {} missed {} inside {} closed {} mean θ {:.3}",
+            v["walls"],
+            v["clamped"],
+            v["missed"],
+            v["inside"],
+            v["closed"],
+            v["mean_theta"].as_f64().unwrap_or(f64::NAN)
         ),
         None => "staircase".into(),
     }
@@ -406,6 +411,7 @@ fn packing_direction(
     );
     let params = StokesParams {
         subvoxel_min_fraction: min_theta,
+        subvoxel_close_covered_faces: std::env::var("CALSIM_SV_CLOSE").is_ok(),
         ..StokesParams::default()
     };
     let mut solver = NativeStokes::new(params);
@@ -428,7 +434,9 @@ fn packing_direction(
 
 /// The demo packing study of docs/validation.md: `CALSIM_SV_DEMO=<run dir of calsim demo>`
 /// (e.g. `calsim demo -o /tmp/sv-demo` → `/tmp/sv-demo/run`), `CALSIM_SV_DEGREES=0,30`,
-/// `CALSIM_SV_SIZES=1,0.5` (µm; the last is the reference), `CALSIM_SV_MIN=0.1`.
+/// `CALSIM_SV_SIZES=1,0.5` (µm; the last is the reference), `CALSIM_SV_MIN=0.1`,
+/// `CALSIM_SV_AXES=x,y,z`; `CALSIM_SV_CLOSE=1` closes the faces covered by a particle,
+/// `CALSIM_SV_FINE_SUBVOXEL=1` also solves the finest size with sub-voxel walls.
 #[test]
 #[ignore]
 fn demo_packing_staircase_vs_subvoxel() {
@@ -492,4 +500,52 @@ fn demo_packing_staircase_vs_subvoxel() {
             }
         }
     }
+}
+
+mod common;
+
+/// `calsim init` writes the `subvoxel` key; `calsim run` with `[flow] subvoxel = true` solves
+/// the native flow stage with the packing's surfaces (recorded in transport.json), and
+/// differs from the staircase run on the same voxels.
+#[test]
+fn calsim_run_honours_flow_subvoxel() {
+    let tmp = tempfile::tempdir().unwrap();
+    let init = common::calsim(&["init", "c"], tmp.path());
+    assert!(init.status.success(), "{}", common::text(&init));
+    let template = std::fs::read_to_string(tmp.path().join("c/case.toml")).unwrap();
+    assert!(template.contains("\nsubvoxel = false\n"), "{template}");
+    let case = |sub: bool| {
+        format!(
+            "schema = 1\nname = \"tiny\"\nseed = 3\n\n[particles]\nshape = \"sphere\"\n\
+             diameter_um = 8.0\ncount = 12\n\n[box]\nside_um = 20.0\n\n[calendering]\n\
+             degrees_pct = [0]\n\n[pore]\nvoxel_size_um = 1.0\n\n[flow]\n\
+             directions = [\"x\", \"z\"]\nsubvoxel = {sub}\n\n[cell]\nengine = \"none\"\n"
+        )
+    };
+    let mut k = Vec::new();
+    for sub in [false, true] {
+        let d = tmp.path().join(format!("sub-{sub}"));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("case.toml"), case(sub)).unwrap();
+        let prep = common::calsim(&["prepare", "case.toml", "-o", "run"], &d);
+        assert!(prep.status.success(), "{}", common::text(&prep));
+        let out = common::calsim(&["run", "run", "--quiet"], &d);
+        assert!(out.status.success(), "{}", common::text(&out));
+        for axis in ["x", "z"] {
+            let p = d.join("run/flow/0").join(axis).join("transport.json");
+            let t: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            let walls = t["solver_walls"].as_str().unwrap().to_string();
+            assert_eq!(walls.starts_with("sub-voxel"), sub, "{axis}: {walls}");
+            if sub {
+                assert!(t["solver_subvoxel"]["walls"].as_u64().unwrap() > 0);
+            }
+            k.push(t["permeability_m2"].as_f64().unwrap());
+        }
+    }
+    eprintln!(
+        "k staircase x, z = {:.4e}, {:.4e}; sub-voxel {:.4e}, {:.4e}",
+        k[0], k[1], k[2], k[3]
+    );
+    assert!((k[2] / k[0] - 1.0).abs() > 1e-3 && (k[3] / k[1] - 1.0).abs() > 1e-3);
 }

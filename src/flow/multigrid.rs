@@ -3,7 +3,9 @@
 //! Coarsening merges 2×2×2 blocks of nodes (an axis of length 1 stays 1); only active nodes
 //! join an aggregate. The prolongation is piecewise constant, the restriction its transpose
 //! and the coarse operator the Galerkin product Pᵀ A P, which for a 7-point operator is again
-//! a 7-point operator with integer weights — so complicated pore geometry needs no
+//! a 7-point operator with integer weights (non-integer diagonals with sub-voxel walls, summed
+//! in `f64` and rounded to `f32`; the coarse levels only precondition) — so complicated pore
+//! geometry needs no
 //! re-discretisation: the coarse levels inherit it exactly. Smoothing is damped Jacobi (the
 //! same number of sweeps before and after), the coarsest level is solved by dense Cholesky,
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —

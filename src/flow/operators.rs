@@ -10,7 +10,10 @@
 //!
 //! and on coarse levels the Galerkin aggregates of those (see `multigrid`). Weights and
 //! diagonals are stored as `f32`: on every level they are small integers (sums of the fine
-//! ones), exact in `f32`; arithmetic is `f64`. Inactive nodes (closed faces, solid cells) carry
+//! ones), exact in `f32`, except the diagonals of sub-voxel walls (`subvoxel`, 1/θ terms),
+//! rounded to `f32` once at assembly — the operator solved is that rounded, still symmetric
+//! one, and coarse levels (a preconditioner only) round their f64 sums again; arithmetic is
+//! `f64`. Inactive nodes (closed faces, solid cells) carry
 //! an identity row and zero couplings, so they stay at zero.
 //!
 //! All kernels parallelise over z-planes; each output value is computed by one thread in a

@@ -60,6 +60,10 @@ pub struct StokesParams {
     /// anyway); bounding it keeps the velocity block's diagonal within 1/this of its
     /// staircase range for the multigrid smoother and the pressure preconditioner.
     pub subvoxel_min_fraction: f64,
+    /// With sub-voxel walls: close (zero velocity) the faces whose centre lies inside a
+    /// particle although both of their voxels are fluid. Default false (the voxel mask is kept
+    /// as it is; see docs/validation.md, "Sub-voxel walls", for the measurement).
+    pub subvoxel_close_covered_faces: bool,
     /// Approximation of the pressure Schur complement used in the block preconditioner.
     /// Default `Auto`: on the 128³ random packing BFBt took 80 MINRES iterations and
     /// 107 CPU s against 245 and 180 for the identity; on the dilute SC arrays the identity
@@ -124,6 +128,7 @@ impl Default for StokesParams {
             check_every: 5,
             edge_wall_coefficient: 1.0,
             subvoxel_min_fraction: 0.1,
+            subvoxel_close_covered_faces: false,
             pressure: PressurePreconditioner::Auto,
             bfbt: BfbtParams::default(),
             multigrid: MultigridParams::default(),

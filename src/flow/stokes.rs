@@ -7,6 +7,10 @@
 //! Tangential no-slip walls sit on the voxel boundary, half a spacing from the face centre:
 //! a neighbour face whose two voxels are both solid adds 2 to the diagonal (ghost value −u),
 //! an edge neighbour (one voxel solid) adds [`StokesParams::edge_wall_coefficient`].
+//! Optionally ([`NativeStokes::with_surfaces`], case key `[flow] subvoxel`) the walls sit at
+//! the analytic particle and plate surfaces instead: each closed stencil arm whose segment
+//! crosses a surface at a fraction θ of the spacing adds 1/θ (Shortley–Weller, see
+//! [`super::subvoxel`]); the voxel mask (open faces, pressure cells) is unchanged.
 //!
 //! # Method, and why
 //!
@@ -395,6 +399,20 @@ fn build_system(
         open_axis: (boundary == BoundaryKind::InletOutlet).then_some((flow, reservoir)),
     };
     let mut sv = SubvoxelInfo::default();
+    // Faces whose centre lies inside a particle although both voxels are fluid (counted; closed
+    // only with `subvoxel_close_covered_faces`).
+    let closed_covered = std::cell::Cell::new(0usize);
+    let covered = |a: usize, f: [usize; 3]| -> bool {
+        let Some(s) = surfaces else {
+            return false;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        let inside = s.crossing(&frame, node, a, true) == Crossing::Inside;
+        if inside {
+            closed_covered.set(closed_covered.get() + 1);
+        }
+        inside
+    };
     let min_theta = params.subvoxel_min_fraction;
     // Wall coefficient of a closed stencil arm: the staircase value, or 1/θ from the analytic
     // surfaces (Shortley–Weller, see `subvoxel`), which equals 2 / 1 for θ = ½ / 1.
@@ -446,6 +464,7 @@ fn build_system(
                         (Some(l), None) => sys.is_fluid(Some(l)),
                         (None, _) => false,
                     };
+                    let act = act && !(params.subvoxel_close_covered_faces && covered(a, f));
                     let fi = op.index(i, j, k);
                     op.active[fi] = act;
                 }
@@ -558,6 +577,7 @@ fn build_system(
             }
         }
     }
+    sv.closed = closed_covered.get();
     let info = surfaces.map(|_| {
         if sv.walls > 0 {
             sv.mean_theta /= sv.walls as f64;

@@ -69,6 +69,9 @@ pub struct SubvoxelInfo {
     pub inside: usize,
     /// Mean θ of the wall terms taken from the surfaces (after clamping).
     pub mean_theta: f64,
+    /// Faces closed because their centre is inside a particle although both voxels are fluid
+    /// (only with `StokesParams::subvoxel_close_covered_faces`).
+    pub closed: usize,
 }
 
 impl SubvoxelInfo {
