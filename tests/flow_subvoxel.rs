@@ -101,12 +101,14 @@ const ZH: [(f64, f64); 2] = [(0.216, 7.442), (FRAC_PI_6, 42.1)];
 fn fallback(info: &FlowSolveInfo) -> String {
     match info.extra.get("subvoxel") {
         Some(v) => format!(
-            "walls {} clamped {} missed {} inside {} closed {} mean θ {:.3}",
+            "walls {} clamped {} closed-near {} missed {} inside {} closed {} isolated {} mean θ {:.3}",
             v["walls"],
             v["clamped"],
+            v["closed_near"],
             v["missed"],
             v["inside"],
             v["closed"],
+            v["isolated"],
             v["mean_theta"].as_f64().unwrap_or(f64::NAN)
         ),
         None => "staircase".into(),

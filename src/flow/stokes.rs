@@ -443,6 +443,43 @@ fn build_system(
             }
         }
     };
+    // A face is open when both of its voxels are fluid (the voxel mask).
+    let open_by_mask = |sys: &System, a: usize, f: [usize; 3]| -> bool {
+        match sys.face_cells(a, f) {
+            (Some(l), Some(h)) => sys.is_fluid(Some(l)) && sys.is_fluid(Some(h)),
+            (Some(l), None) => sys.is_fluid(Some(l)),
+            (None, _) => false,
+        }
+    };
+    // Sub-voxel walls: a node closer than θ_min/2 to the surface along an arm to a closed
+    // neighbour is closed (u = 0 at the node, error ≤ θ h of the arm); between θ_min/2 and
+    // θ_min the wall is moved out to θ_min (error ≤ (θ_min − θ) h): either way at most
+    // θ_min/2, without diagonal entries above 1/θ_min.
+    let closed_near = std::cell::Cell::new(0usize);
+    let near_wall = |sys: &System, op: &Stencil, a: usize, f: [usize; 3]| -> bool {
+        let Some(s) = surfaces else {
+            return false;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        for b in 0..3 {
+            for up in [true, false] {
+                let Some(g) = op.neighbour(f, b, up) else {
+                    continue;
+                };
+                let inlet_plane = boundary == BoundaryKind::InletOutlet && b == a && g[a] == 0;
+                if g == f || inlet_plane || open_by_mask(sys, a, g) {
+                    continue;
+                }
+                if let Crossing::At(t) = s.crossing(&frame, node, b, up) {
+                    if t < 0.5 * min_theta {
+                        closed_near.set(closed_near.get() + 1);
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    };
     // Dirichlet inlet value of a closed face (1 in lattice units on the inlet plane).
     let inlet = |a: usize, f: [usize; 3]| -> f64 {
         if boundary == BoundaryKind::InletOutlet && a == flow && f[a] == 0 {
@@ -458,13 +495,9 @@ fn build_system(
             for j in 0..cs[1] {
                 for i in 0..cs[0] {
                     let f = [i, j, k];
-                    let (lo, hi) = sys.face_cells(a, f);
-                    let act = match (lo, hi) {
-                        (Some(l), Some(h)) => sys.is_fluid(Some(l)) && sys.is_fluid(Some(h)),
-                        (Some(l), None) => sys.is_fluid(Some(l)),
-                        (None, _) => false,
-                    };
-                    let act = act && !(params.subvoxel_close_covered_faces && covered(a, f));
+                    let act = open_by_mask(&sys, a, f)
+                        && !(params.subvoxel_close_covered_faces && covered(a, f))
+                        && !near_wall(&sys, &op, a, f);
                     let fi = op.index(i, j, k);
                     op.active[fi] = act;
                 }
@@ -541,6 +574,45 @@ fn build_system(
         }
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
+    sv.closed = closed_covered.get();
+    sv.closed_near = closed_near.get();
+    if surfaces.is_some() {
+        // A fluid cell left without any open face (all closed above) has no continuity
+        // equation: treat it as solid (identity pressure row), and count it.
+        let n = sys.n;
+        let mut isolated = Vec::new();
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let c = [i, j, k];
+                    let ci = cell_index(n, c);
+                    if !sys.fluid[ci] {
+                        continue;
+                    }
+                    let any_open = (0..3).any(|a| {
+                        let op = sys.mg[a].fine();
+                        let cs = sys.comp_shape[a];
+                        let mut h = c;
+                        h[a] += 1;
+                        if h[a] == cs[a] {
+                            h[a] = 0;
+                        }
+                        [c, h]
+                            .iter()
+                            .any(|f| op.active[f[0] + cs[0] * (f[1] + cs[1] * f[2])])
+                    });
+                    if !any_open {
+                        isolated.push(ci);
+                    }
+                }
+            }
+        }
+        sv.isolated = isolated.len();
+        for ci in isolated {
+            sys.fluid[ci] = false;
+            sys.rhs[offset[3] + ci] = 0.0;
+        }
+    }
     let pressure = match params.pressure {
         PressurePreconditioner::Auto => {
             if schur::domain_hydraulic_radii(n, periodic, &sys.fluid)
@@ -577,7 +649,6 @@ fn build_system(
             }
         }
     }
-    sv.closed = closed_covered.get();
     let info = surfaces.map(|_| {
         if sv.walls > 0 {
             sv.mean_theta /= sv.walls as f64;

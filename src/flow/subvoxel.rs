@@ -69,6 +69,10 @@ pub struct SubvoxelInfo {
     pub inside: usize,
     /// Mean θ of the wall terms taken from the surfaces (after clamping).
     pub mean_theta: f64,
+    /// Faces closed because the surface is closer than half the θ lower bound along an arm.
+    pub closed_near: usize,
+    /// Fluid voxels left with no open face (then treated as solid).
+    pub isolated: usize,
     /// Faces closed because their centre is inside a particle although both voxels are fluid
     /// (only with `StokesParams::subvoxel_close_covered_faces`).
     pub closed: usize,
