@@ -18,14 +18,23 @@
 //! the unchanged voxel mask: which faces are open, the pressure cells, the porosity and the
 //! connectivity all still come from the voxels.
 //!
+//! Small θ (the solver's side, `StokesParams::subvoxel_min_fraction` = θ_min): a node with
+//! θ < θ_min/2 on an arm is closed (u = 0 at the node), θ_min/2 ≤ θ < θ_min is raised to θ_min,
+//! so the position error is at most θ_min h/2 and no diagonal exceeds 1/θ_min (conditioning of
+//! the Jacobi smoother and of the Schur-complement approximation); a fluid voxel left without
+//! any open face is treated as solid. Arms whose segment stays in fluid although the
+//! neighbour is closed by the mask keep the staircase value ([`Crossing::Missed`]: the
+//! neighbour's zero velocity is the mask's own constraint at distance h), as do nodes inside a
+//! particle ([`Crossing::Inside`]). Measurements: docs/validation.md, "Sub-voxel walls".
+//!
 //! Inside:
-//! - [`SolidSurfaces`]: spheres (whole particles and clump sub-spheres, with periodic images)
+//! - [`SolidSurfaces`] — spheres (whole particles and clump sub-spheres, with periodic images)
 //!   and the calender plates as half-spaces, in the lattice frame of one [`VoxelGrid`]
 //!   (x = (x_m − origin)/h), binned for fast segment queries;
-//! - [`SolidSurfaces::crossing`]: θ for one node and one stencil arm, as a [`Crossing`];
-//! - [`SegmentFrame`]: how the solver's grid maps onto the sample (periodic wrap,
+//! - [`SolidSurfaces::crossing`] — θ for one node and one stencil arm, as a [`Crossing`];
+//! - [`SegmentFrame`] — how the solver's grid maps onto the sample (periodic wrap,
 //!   inlet-outlet reservoirs, where there is no solid);
-//! - [`SubvoxelInfo`]: how many wall terms came from the surfaces and how many fell back to
+//! - [`SubvoxelInfo`] — how many wall terms came from the surfaces and how many fell back to
 //!   the staircase value.
 
 use crate::model::{Packing, VoxelGrid};
