@@ -99,7 +99,12 @@ fn zick_homsy(n: usize, c: f64, subvoxel: bool, params: StokesParams, threads: u
 const ZH: [(f64, f64); 2] = [(0.216, 7.442), (FRAC_PI_6, 42.1)];
 
 fn fallback(info: &FlowSolveInfo) -> String {
-    match info.extra.get("subvoxel") {
+    let setup = format!(
+        "setup {:.2} s; ",
+        info.extra["setup_s"].as_f64().unwrap_or(f64::NAN)
+    );
+    setup
+        + &match info.extra.get("subvoxel") {
         Some(v) => format!(
             "walls {} clamped {} closed-near {} missed {} inside {} closed {} isolated {} mean θ {:.3}",
             v["walls"],
