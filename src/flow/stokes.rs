@@ -466,7 +466,8 @@ fn build_system(
                 let Some(g) = op.neighbour(f, b, up) else {
                     continue;
                 };
-                let inlet_plane = boundary == BoundaryKind::InletOutlet && b == a && g[a] == 0;
+                let inlet_plane =
+                    boundary == BoundaryKind::InletOutlet && b == a && a == flow && g[a] == 0;
                 if g == f || inlet_plane || open_by_mask(sys, a, g) {
                     continue;
                 }
