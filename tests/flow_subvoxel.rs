@@ -205,20 +205,12 @@ fn zick_homsy_subvoxel_convergence_table() {
 /// the top plate at `top_z` voxels above the bottom one.
 fn plate_channel(w: usize, top_z: f64) -> (VoxelGrid, calsim::model::Packing) {
     let h = 1e-6;
-    let packing = calsim::model::Packing {
-        degree_pct: 0.0,
-        engine: "test".into(),
-        box_m: [4.0 * h, 4.0 * h, 2.0 * w as f64 * h],
-        bottom_z_m: 0.0,
-        top_z_m: top_z * h,
-        time_s: 0.0,
-        top_force_n: 0.0,
-        top_pressure_pa: 0.0,
-        bonds_intact: None,
-        bonds_broken: None,
-        spheres: vec![],
-        bodies: vec![],
-    };
+    let packing = calsim::model::Packing::of_spheres(
+        "test",
+        [4.0 * h, 4.0 * h, 2.0 * w as f64 * h],
+        top_z * h,
+        vec![],
+    );
     let bed = calsim::pore::voxelise(&packing, h);
     assert_eq!(bed.shape, [4, 4, w]);
     (calsim::pore::plates::with_plate_walls(&bed).grid, packing)

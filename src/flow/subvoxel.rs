@@ -438,20 +438,7 @@ mod tests {
     fn plates_are_half_spaces() {
         let mut g = grid(10);
         g.origin_m = [0.0, 0.0, -1.0];
-        let p = Packing {
-            degree_pct: 0.0,
-            engine: "test".into(),
-            box_m: [10.0, 10.0, 8.0],
-            bottom_z_m: 0.0,
-            top_z_m: 7.7,
-            time_s: 0.0,
-            top_force_n: 0.0,
-            top_pressure_pa: 0.0,
-            bonds_intact: None,
-            bonds_broken: None,
-            spheres: vec![],
-            bodies: vec![],
-        };
+        let p = Packing::of_spheres("test", [10.0, 10.0, 8.0], 7.7, vec![]);
         // Bed of round(7.7) = 8 voxels, plate layers at k = 0 and k = 9; the real top plate
         // at lattice z = 8.7 is below the bed top (9), so it is used.
         let s = SolidSurfaces::from_packing(&p, &g, true);
