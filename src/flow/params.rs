@@ -54,6 +54,16 @@ pub struct StokesParams {
     /// 1, 1.25, 1.5, 2 (+1.0 % / +1.4 % at N = 32 against +4.3 % / +5.4 % for 1.5, see
     /// docs/validation.md). Faces with both cells solid always use 2 (wall at h/2).
     pub edge_wall_coefficient: f64,
+    /// Lower bound of the wall fraction θ of a sub-voxel wall ([`super::subvoxel`]; only used
+    /// when the solver has analytic surfaces): the wall term is 1/max(θ, this). A wall almost
+    /// on the node would make its diagonal entry unbounded (the node value is then ≈ 0
+    /// anyway); bounding it keeps the velocity block's diagonal within 1/this of its
+    /// staircase range for the multigrid smoother and the pressure preconditioner.
+    pub subvoxel_min_fraction: f64,
+    /// With sub-voxel walls: close (zero velocity) the faces whose centre lies inside a
+    /// particle although both of their voxels are fluid. Default false (the voxel mask is kept
+    /// as it is; see docs/validation.md, "Sub-voxel walls", for the measurement).
+    pub subvoxel_close_covered_faces: bool,
     /// Approximation of the pressure Schur complement used in the block preconditioner.
     /// Default `Auto`: on the 128³ random packing BFBt took 80 MINRES iterations and
     /// 107 CPU s against 245 and 180 for the identity; on the dilute SC arrays the identity
@@ -117,6 +127,8 @@ impl Default for StokesParams {
             max_iterations: 4000,
             check_every: 5,
             edge_wall_coefficient: 1.0,
+            subvoxel_min_fraction: 0.1,
+            subvoxel_close_covered_faces: false,
             pressure: PressurePreconditioner::Auto,
             bfbt: BfbtParams::default(),
             multigrid: MultigridParams::default(),

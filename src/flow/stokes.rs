@@ -7,6 +7,10 @@
 //! Tangential no-slip walls sit on the voxel boundary, half a spacing from the face centre:
 //! a neighbour face whose two voxels are both solid adds 2 to the diagonal (ghost value −u),
 //! an edge neighbour (one voxel solid) adds [`StokesParams::edge_wall_coefficient`].
+//! Optionally ([`NativeStokes::with_surfaces`], case key `[flow] subvoxel`) the walls sit at
+//! the analytic particle and plate surfaces instead: each closed stencil arm whose segment
+//! crosses a surface at a fraction θ of the spacing adds 1/θ (Shortley–Weller, see
+//! [`super::subvoxel`]); the voxel mask (open faces, pressure cells) is unchanged.
 //!
 //! # Method, and why
 //!
@@ -65,23 +69,42 @@ use super::multigrid::Multigrid;
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
 use super::schur::{self, Bfbt};
+use super::subvoxel::{Crossing, SegmentFrame, SolidSurfaces, SubvoxelInfo};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
 };
 use crate::{Error, Result};
 use rayon::prelude::*;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The native voxel Stokes engine.
 #[derive(Debug, Clone, Default)]
 pub struct NativeStokes {
     params: StokesParams,
+    /// Analytic solid surfaces for sub-voxel walls ([`super::subvoxel`]); `None`: staircase.
+    surfaces: Option<Arc<SolidSurfaces>>,
 }
 
 impl NativeStokes {
-    /// An engine with the given settings.
+    /// An engine with the given settings (staircase walls).
     pub fn new(params: StokesParams) -> Self {
-        NativeStokes { params }
+        NativeStokes {
+            params,
+            surfaces: None,
+        }
+    }
+
+    /// The same engine with sub-voxel no-slip walls from `surfaces` ([`super::subvoxel`]),
+    /// which must belong to the grid of every request it then solves (same shape).
+    pub fn with_surfaces(mut self, surfaces: SolidSurfaces) -> Self {
+        self.surfaces = Some(Arc::new(surfaces));
+        self
+    }
+
+    /// The analytic surfaces, when sub-voxel walls are on.
+    pub fn surfaces(&self) -> Option<&SolidSurfaces> {
+        self.surfaces.as_deref()
     }
 
     /// Its settings.
@@ -98,8 +121,8 @@ impl FlowSolver for NativeStokes {
     fn solve(&self, request: &FlowRequest<'_>) -> Result<(FlowField, FlowSolveInfo)> {
         let threads = request.threads.max(1);
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-            Ok(pool) => pool.install(|| solve_stokes(request, &self.params)),
-            Err(_) => solve_stokes(request, &self.params),
+            Ok(pool) => pool.install(|| solve_stokes(request, &self.params, self.surfaces())),
+            Err(_) => solve_stokes(request, &self.params, self.surfaces()),
         }
     }
 }
@@ -325,7 +348,8 @@ fn build_system(
     boundary: BoundaryKind,
     reservoir: usize,
     params: &StokesParams,
-) -> System {
+    surfaces: Option<&SolidSurfaces>,
+) -> (System, Option<SubvoxelInfo>) {
     let mut n = shape;
     let mut periodic = [true; 3];
     let fluid: Vec<bool> = match boundary {
@@ -370,6 +394,93 @@ fn build_system(
         bfbt: None,
     };
 
+    let frame = SegmentFrame {
+        periodic,
+        open_axis: (boundary == BoundaryKind::InletOutlet).then_some((flow, reservoir)),
+    };
+    let mut sv = SubvoxelInfo::default();
+    // Faces whose centre lies inside a particle although both voxels are fluid (counted; closed
+    // only with `subvoxel_close_covered_faces`).
+    let closed_covered = std::cell::Cell::new(0usize);
+    let covered = |a: usize, f: [usize; 3]| -> bool {
+        let Some(s) = surfaces else {
+            return false;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        let inside = s.crossing(&frame, node, a, true) == Crossing::Inside;
+        if inside {
+            closed_covered.set(closed_covered.get() + 1);
+        }
+        inside
+    };
+    let min_theta = params.subvoxel_min_fraction;
+    // Wall coefficient of a closed stencil arm: the staircase value, or 1/θ from the analytic
+    // surfaces (Shortley–Weller, see `subvoxel`), which equals 2 / 1 for θ = ½ / 1.
+    let mut wall = |a: usize, f: [usize; 3], b: usize, up: bool, staircase: f64| -> f64 {
+        let Some(s) = surfaces else {
+            return staircase;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        match s.crossing(&frame, node, b, up) {
+            Crossing::At(t) => {
+                sv.walls += 1;
+                let t = if t < min_theta {
+                    sv.clamped += 1;
+                    min_theta
+                } else {
+                    t
+                };
+                sv.mean_theta += t;
+                1.0 / t
+            }
+            Crossing::Missed => {
+                sv.missed += 1;
+                staircase
+            }
+            Crossing::Inside => {
+                sv.inside += 1;
+                staircase
+            }
+        }
+    };
+    // A face is open when both of its voxels are fluid (the voxel mask).
+    let open_by_mask = |sys: &System, a: usize, f: [usize; 3]| -> bool {
+        match sys.face_cells(a, f) {
+            (Some(l), Some(h)) => sys.is_fluid(Some(l)) && sys.is_fluid(Some(h)),
+            (Some(l), None) => sys.is_fluid(Some(l)),
+            (None, _) => false,
+        }
+    };
+    // Sub-voxel walls: a node closer than θ_min/2 to the surface along an arm to a closed
+    // neighbour is closed (u = 0 at the node, error ≤ θ h of the arm); between θ_min/2 and
+    // θ_min the wall is moved out to θ_min (error ≤ (θ_min − θ) h): either way at most
+    // θ_min/2, without diagonal entries above 1/θ_min.
+    let closed_near = std::cell::Cell::new(0usize);
+    let near_wall = |sys: &System, op: &Stencil, a: usize, f: [usize; 3]| -> bool {
+        let Some(s) = surfaces else {
+            return false;
+        };
+        let node = [0, 1, 2].map(|c| f[c] as f64 + if c == a { 0.0 } else { 0.5 });
+        for b in 0..3 {
+            for up in [true, false] {
+                let Some(g) = op.neighbour(f, b, up) else {
+                    continue;
+                };
+                let inlet_plane =
+                    boundary == BoundaryKind::InletOutlet && b == a && a == flow && g[a] == 0;
+                if g == f || inlet_plane || open_by_mask(sys, a, g) {
+                    continue;
+                }
+                if let Crossing::At(t) = s.crossing(&frame, node, b, up) {
+                    if t < 0.5 * min_theta {
+                        closed_near.set(closed_near.get() + 1);
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    };
     // Dirichlet inlet value of a closed face (1 in lattice units on the inlet plane).
     let inlet = |a: usize, f: [usize; 3]| -> f64 {
         if boundary == BoundaryKind::InletOutlet && a == flow && f[a] == 0 {
@@ -385,12 +496,9 @@ fn build_system(
             for j in 0..cs[1] {
                 for i in 0..cs[0] {
                     let f = [i, j, k];
-                    let (lo, hi) = sys.face_cells(a, f);
-                    let act = match (lo, hi) {
-                        (Some(l), Some(h)) => sys.is_fluid(Some(l)) && sys.is_fluid(Some(h)),
-                        (Some(l), None) => sys.is_fluid(Some(l)),
-                        (None, _) => false,
-                    };
+                    let act = open_by_mask(&sys, a, f)
+                        && !(params.subvoxel_close_covered_faces && covered(a, f))
+                        && !near_wall(&sys, &op, a, f);
                     let fi = op.index(i, j, k);
                     op.active[fi] = act;
                 }
@@ -435,16 +543,23 @@ fn build_system(
                                             op.w[b][fi] = 1.0;
                                         }
                                     } else if b == a {
-                                        diag += 1.0;
-                                        rhs += inlet(a, g);
+                                        let v = inlet(a, g);
+                                        // The inlet plane is a given velocity, not a wall.
+                                        diag += if v != 0.0 {
+                                            1.0
+                                        } else {
+                                            wall(a, f, b, up, 1.0)
+                                        };
+                                        rhs += v;
                                     } else {
                                         let (gl, gh) = sys.face_cells(a, g);
                                         let both_solid = !sys.is_fluid(gl) && !sys.is_fluid(gh);
-                                        diag += if both_solid {
+                                        let staircase = if both_solid {
                                             2.0
                                         } else {
                                             params.edge_wall_coefficient
                                         };
+                                        diag += wall(a, f, b, up, staircase);
                                     }
                                 }
                             }
@@ -459,6 +574,45 @@ fn build_system(
             *d = *v as f32;
         }
         sys.mg.push(Multigrid::new(op, &params.multigrid));
+    }
+    sv.closed = closed_covered.get();
+    sv.closed_near = closed_near.get();
+    if surfaces.is_some() {
+        // A fluid cell left without any open face (all closed above) has no continuity
+        // equation: treat it as solid (identity pressure row), and count it.
+        let n = sys.n;
+        let mut isolated = Vec::new();
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    let c = [i, j, k];
+                    let ci = cell_index(n, c);
+                    if !sys.fluid[ci] {
+                        continue;
+                    }
+                    let any_open = (0..3).any(|a| {
+                        let op = sys.mg[a].fine();
+                        let cs = sys.comp_shape[a];
+                        let mut h = c;
+                        h[a] += 1;
+                        if h[a] == cs[a] {
+                            h[a] = 0;
+                        }
+                        [c, h]
+                            .iter()
+                            .any(|f| op.active[f[0] + cs[0] * (f[1] + cs[1] * f[2])])
+                    });
+                    if !any_open {
+                        isolated.push(ci);
+                    }
+                }
+            }
+        }
+        sv.isolated = isolated.len();
+        for ci in isolated {
+            sys.fluid[ci] = false;
+            sys.rhs[offset[3] + ci] = 0.0;
+        }
     }
     let pressure = match params.pressure {
         PressurePreconditioner::Auto => {
@@ -496,7 +650,13 @@ fn build_system(
             }
         }
     }
-    sys
+    let info = surfaces.map(|_| {
+        if sv.walls > 0 {
+            sv.mean_theta /= sv.walls as f64;
+        }
+        sv
+    });
+    (sys, info)
 }
 
 /// Lattice superficial velocity: total flow-direction flux over all face layers.
@@ -618,8 +778,24 @@ fn validate(request: &FlowRequest<'_>) -> Result<()> {
 fn solve_stokes(
     request: &FlowRequest<'_>,
     params: &StokesParams,
+    surfaces: Option<&SolidSurfaces>,
 ) -> Result<(FlowField, FlowSolveInfo)> {
     validate(request)?;
+    if let Some(s) = surfaces {
+        if s.shape() != request.grid.shape {
+            return Err(Error::Usage(format!(
+                "native Stokes solver: the sub-voxel surfaces belong to a {:?} grid, the request's grid is {:?}",
+                s.shape(),
+                request.grid.shape
+            )));
+        }
+        let m = params.subvoxel_min_fraction;
+        if !(m > 0.0 && m <= 0.5) {
+            return Err(Error::Usage(format!(
+                "native Stokes solver: subvoxel_min_fraction must be in (0, 0.5], got {m}"
+            )));
+        }
+    }
     let t0 = Instant::now();
     let grid = request.grid;
     let flow = request.direction.index();
@@ -628,13 +804,14 @@ fn solve_stokes(
     } else {
         0
     };
-    let sys = build_system(
+    let (sys, subvoxel) = build_system(
         request.fluid,
         grid.shape,
         flow,
         request.boundary,
         reservoir,
         params,
+        surfaces,
     );
     let setup_s = t0.elapsed().as_secs_f64();
 
@@ -824,6 +1001,21 @@ fn solve_stokes(
         }
         .into(),
     );
+    extra.insert(
+        "walls".into(),
+        if subvoxel.is_some() {
+            "sub-voxel (analytic surfaces, Shortley-Weller 1/theta)"
+        } else {
+            "staircase"
+        }
+        .into(),
+    );
+    if let Some(sv) = &subvoxel {
+        extra.insert(
+            "subvoxel".into(),
+            serde_json::to_value(sv).unwrap_or_default(),
+        );
+    }
     extra.insert("multigrid_levels".into(), (sys.mg[0].depth() as u64).into());
     extra.insert("setup_s".into(), setup_s.into());
     extra.insert(
