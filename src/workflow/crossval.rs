@@ -150,32 +150,34 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
             } else {
                 FlowEngine::Native
             };
-            let flow_rd = RunDir::new(
-                run_dir
-                    .crossval()
-                    .join(format!("flow-{}", engines::flow_engine_name(other))),
-            );
+            // Sub-voxel walls are a native-only discretisation: on the same
+            // voxels OpenFOAM can only have staircase walls, so the comparison is
+            // staircase against staircase. A run whose native flow used sub-voxel
+            // walls gets a staircase native re-run next to the OpenFOAM one.
+            let staircase_rerun = flow == FlowEngine::Native && case.flow.subvoxel;
             let part = (|| -> Result<CrossvalTable> {
-                copy_file(&run_dir.resolved_case(), &flow_rd.resolved_case())?;
-                copy_file(&run_dir.plan(), &flow_rd.plan())?;
-                copy_tree(&run_dir.dem(), &flow_rd.dem())?;
-                copy_tree(&run_dir.root.join("pore"), &flow_rd.root.join("pore"))?;
-                let opts = RunOptions {
-                    dem: Some(dem_engine),
-                    flow: Some(other),
-                    stop_after: Some(Stage::Flow),
-                    quiet,
-                    ..RunOptions::default()
-                };
-                run(&flow_rd, &opts)?;
-                let primary =
-                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(flow)), &run_dir.root)?
-                        .flow_only();
+                let other_rd = flow_side(run_dir, &case, dem_engine, other, quiet)?;
                 let secondary =
-                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(other)), &flow_rd.root)?
+                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(other)), &other_rd.root)?
+                        .flow_only();
+                let primary_root = if staircase_rerun {
+                    flow_side(run_dir, &case, dem_engine, flow, quiet)?.root
+                } else {
+                    run_dir.root.clone()
+                };
+                let primary =
+                    CrossvalInputs::from_run_dir(&label(dem_engine, Some(flow)), &primary_root)?
                         .flow_only();
                 Ok(order(primary, secondary, flow == FlowEngine::Native, &tol))
             })();
+            if staircase_rerun {
+                outcome.notes.push(
+                    "the run's native flow used sub-voxel walls ([flow] subvoxel = true); OpenFOAM \
+                     meshes the staircase voxels, so the flow part compares a staircase native \
+                     re-run (crossval/flow-native) with OpenFOAM"
+                        .into(),
+                );
+            }
             match part {
                 Ok(t) => outcome.tables.push(("flow".into(), t)),
                 Err(e) => outcome.skipped.push(format!("flow: {e}")),
@@ -189,6 +191,39 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
         .notes
         .extend(permeability_resolution_note(&case, &outcome.tables));
     Ok(outcome)
+}
+
+/// Run the flow stage with `engine` on a copy of the run's DEM and pore stages in
+/// `RUN/crossval/flow-<engine>/`, with staircase walls (`[flow] subvoxel = false`),
+/// and return that run directory.
+fn flow_side(
+    run_dir: &RunDir,
+    case: &Case,
+    dem_engine: DemEngine,
+    engine: FlowEngine,
+    quiet: bool,
+) -> Result<RunDir> {
+    let rd = RunDir::new(
+        run_dir
+            .crossval()
+            .join(format!("flow-{}", engines::flow_engine_name(engine))),
+    );
+    let mut staircase = case.clone();
+    staircase.flow.subvoxel = false;
+    let text = crate::case::resolved::to_resolved_toml(&staircase)?;
+    super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
+    copy_file(&run_dir.plan(), &rd.plan())?;
+    copy_tree(&run_dir.dem(), &rd.dem())?;
+    copy_tree(&run_dir.root.join("pore"), &rd.root.join("pore"))?;
+    let opts = RunOptions {
+        dem: Some(dem_engine),
+        flow: Some(engine),
+        stop_after: Some(Stage::Flow),
+        quiet,
+        ..RunOptions::default()
+    };
+    run(&rd, &opts)?;
+    Ok(rd)
 }
 
 /// When permeability rows of the flow part fail, say how well the pore voxels
