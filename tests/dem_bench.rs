@@ -96,3 +96,36 @@ fn native_vs_liggghts_throughput() {
     );
     assert!(r1 > 0.0 && r2 > 0.0);
 }
+
+/// The native side of the sphere deck alone (for profiling with `perf record` and for
+/// checking that a speed-up leaves the trajectory bit-identical): prints the rate and a
+/// fingerprint of the 30 % packing (the bits of every sphere centre, folded).
+/// `RAYON_NUM_THREADS=1 cargo test --test dem_bench native_sphere_deck -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: native sphere deck only"]
+fn native_sphere_deck() {
+    let mut case = preset_case("sphere-10um").unwrap();
+    let mut settle = calsim::dem::DemParams::from_case(&case);
+    settle.degrees_pct = vec![0.0];
+    let settled = calsim::dem::run(&settle, &mut |_| {})
+        .unwrap()
+        .packings
+        .remove(0);
+    case.dem.speed_scale = 200.0;
+    let case = like_for_like_case(&case).unwrap();
+    let np = calsim::dem::DemParams::from_case(&case);
+    let nat = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+    let n = settled.spheres.len();
+    let fp = nat.packings[3]
+        .spheres
+        .iter()
+        .flat_map(|s| s.position_m)
+        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    println!(
+        "native sphere deck: {} steps x {n} spheres in {:.2} s = {:.3e} sphere-steps/s; P30 {:e} Pa; fingerprint {fp:016x}",
+        nat.info.steps,
+        nat.info.wall_s,
+        nat.info.steps as f64 * n as f64 / nat.info.wall_s,
+        nat.packings[3].top_pressure_pa
+    );
+}
