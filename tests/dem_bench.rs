@@ -114,7 +114,25 @@ fn native_sphere_deck() {
     case.dem.speed_scale = 200.0;
     let case = like_for_like_case(&case).unwrap();
     let np = calsim::dem::DemParams::from_case(&case);
-    let nat = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+    // The shared machine moves a run's time by ±20 %: the fastest of a few repetitions.
+    let reps: usize = std::env::var("DEM_BENCH_REPEAT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3);
+    let mut cpu = f64::INFINITY;
+    let mut nat = None;
+    for _ in 0..reps.max(1) {
+        let cpu0 = thread_cpu_s();
+        let out = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+        cpu = cpu.min(thread_cpu_s() - cpu0);
+        if nat
+            .as_ref()
+            .is_none_or(|n: &calsim::dem::DemOutput| out.info.wall_s < n.info.wall_s)
+        {
+            nat = Some(out);
+        }
+    }
+    let nat = nat.unwrap();
     let n = settled.spheres.len();
     let fp = nat.packings[3]
         .spheres
@@ -122,10 +140,20 @@ fn native_sphere_deck() {
         .flat_map(|s| s.position_m)
         .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
     println!(
-        "native sphere deck: {} steps x {n} spheres in {:.2} s = {:.3e} sphere-steps/s; P30 {:e} Pa; fingerprint {fp:016x}",
+        "native sphere deck: {} steps x {n} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU (fastest of {reps}) ({:.3e} sphere-steps per CPU-s); P30 {:e} Pa; fingerprint {fp:016x}",
         nat.info.steps,
         nat.info.wall_s,
         nat.info.steps as f64 * n as f64 / nat.info.wall_s,
+        nat.info.steps as f64 * n as f64 / cpu,
         nat.packings[3].top_pressure_pa
     );
+}
+
+/// CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, first field in
+/// ns); the one-thread native engine runs on the calling thread. NaN elsewhere.
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
 }

@@ -73,6 +73,8 @@ pub struct Bodies {
     pub mass: Vec<f64>,
     /// Principal moments of inertia (body axes).
     pub inertia: Vec<V3>,
+    /// 1 / inertia[0] (a sphere's ω = L / I, computed once instead of every half step).
+    pub inv_inertia0: Vec<f64>,
     /// First sphere index and number of spheres.
     pub atoms: Vec<(u32, u32)>,
     pub clump: Vec<bool>,
@@ -121,6 +123,7 @@ impl Bodies {
         self.omega.push(omega);
         self.mass.push(rho * t.volume_m3);
         self.inertia.push(inertia);
+        self.inv_inertia0.push(1.0 / inertia[0]);
         self.atoms
             .push((self.apos.len() as u32, t.spheres.len() as u32));
         self.clump.push(t.clump);
@@ -144,7 +147,7 @@ impl Bodies {
     pub fn omega_of(&self, b: usize, q: Quat, l: V3) -> V3 {
         let i = self.inertia[b];
         if !self.clump[b] {
-            return scale(l, 1.0 / i[0]);
+            return scale(l, self.inv_inertia0[b]);
         }
         let lb = rotate_inv(q, l);
         rotate(q, [lb[0] / i[0], lb[1] / i[1], lb[2] / i[2]])

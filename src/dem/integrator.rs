@@ -14,10 +14,56 @@ use super::vec3::{add, axpy, cross, qexp, qmul, qnormalize, rotate, rotate_inv, 
 
 /// Half kick of velocities and angular momenta with the current forces and torques.
 pub fn kick(b: &mut Bodies, half_dt: f64) {
+    let mut f = KickFactors::default();
+    f.update(b, half_dt);
+    kick_with(b, &f);
+}
+
+/// The per-body factors Δt/2 / m of a half kick, kept from step to step (a division per
+/// body and half step otherwise; the factors are the same numbers, so [`kick_with`]
+/// gives bit-identical velocities to [`kick`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct KickFactors {
+    half_dt: f64,
+    dv: Vec<f64>,
+}
+
+impl KickFactors {
+    /// Recompute the factors when the half step or the bodies changed.
+    pub fn update(&mut self, b: &Bodies, half_dt: f64) {
+        if self.half_dt != half_dt || self.dv.len() != b.n_bodies() {
+            self.half_dt = half_dt;
+            self.dv = b.mass.iter().map(|m| half_dt / m).collect();
+        }
+    }
+}
+
+/// [`kick`] with the factors of [`KickFactors::update`].
+///
+/// Three passes (velocities, angular momenta, ω) rather than one: in one pass the
+/// compiler spilled L to the stack with scalar stores and re-read it with one wide load,
+/// which stalls store forwarding (~15 % of a sphere-deck step went there). The
+/// arithmetic is the same, so are the bits.
+pub fn kick_with(b: &mut Bodies, f: &KickFactors) {
+    let half_dt = f.half_dt;
+    for ((v, &dv), fk) in b.vel.iter_mut().zip(&f.dv).zip(&b.force) {
+        *v = axpy(*v, dv, *fk);
+    }
+    for (l, t) in b.angmom.iter_mut().zip(&b.torque) {
+        *l = axpy(*l, half_dt, *t);
+    }
     for k in 0..b.n_bodies() {
-        b.vel[k] = axpy(b.vel[k], half_dt / b.mass[k], b.force[k]);
-        b.angmom[k] = axpy(b.angmom[k], half_dt, b.torque[k]);
-        b.omega[k] = b.omega_of(k, b.quat[k], b.angmom[k]);
+        // Each branch stores its own result (a merged `if` value went through the stack).
+        if b.clump[k] {
+            let w = b.omega_of(k, b.quat[k], b.angmom[k]);
+            b.omega[k] = w;
+        } else {
+            let (l, s) = (b.angmom[k], b.inv_inertia0[k]);
+            let w = &mut b.omega[k];
+            w[0] = l[0] * s;
+            w[1] = l[1] * s;
+            w[2] = l[2] * s;
+        }
     }
 }
 
@@ -35,8 +81,9 @@ pub fn drift(b: &mut Bodies, dt: f64, pbox: &PeriodicBox) {
             let q = b.quat[k];
             let qh = qnormalize(qmul(q, qexp(scale(wb(q), 0.5 * dt))));
             b.quat[k] = qnormalize(qmul(q, qexp(scale(wb(qh), dt))));
+            // A sphere's ω = L/I does not change in a drift (L and I are fixed).
+            b.omega[k] = b.omega_of(k, b.quat[k], b.angmom[k]);
         }
-        b.omega[k] = b.omega_of(k, b.quat[k], b.angmom[k]);
     }
     refresh_atoms(b, pbox);
 }
@@ -45,15 +92,22 @@ pub fn drift(b: &mut Bodies, dt: f64, pbox: &PeriodicBox) {
 pub fn refresh_atoms(b: &mut Bodies, pbox: &PeriodicBox) {
     for k in 0..b.n_bodies() {
         let (s, n) = b.atoms[k];
-        for a in s as usize..(s + n) as usize {
-            let arm = if b.clump[k] {
-                rotate(b.quat[k], b.aoffset[a])
-            } else {
-                [0.0; 3]
-            };
-            b.aarm[a] = arm;
-            b.apos[a] = pbox.wrap(add(b.pos[k], arm));
-            b.avel[a] = add(b.vel[k], cross(b.omega[k], arm));
+        let (pos, vel, w) = (b.pos[k], b.vel[k], b.omega[k]);
+        // Two copies of the same three lines so that neither merges `arm` through memory.
+        if b.clump[k] {
+            for a in s as usize..(s + n) as usize {
+                let arm = rotate(b.quat[k], b.aoffset[a]);
+                b.aarm[a] = arm;
+                b.apos[a] = pbox.wrap(add(pos, arm));
+                b.avel[a] = add(vel, cross(w, arm));
+            }
+        } else {
+            for a in s as usize..(s + n) as usize {
+                let arm = [0.0; 3];
+                b.aarm[a] = arm;
+                b.apos[a] = pbox.wrap(add(pos, arm));
+                b.avel[a] = add(vel, cross(w, arm));
+            }
         }
     }
 }

@@ -16,7 +16,9 @@ use rayon::prelude::*;
 
 use super::bodies::{Bodies, Template};
 use super::bonds::BondSet;
-use super::contact::{self, BondKinematics, ContactKinematics, PairHistory, PairMaterial};
+use super::contact::{
+    self, BondKinematics, ContactKinematics, PairConstants, PairHistory, PairMaterial,
+};
 use super::integrator;
 use super::neighbours::NeighbourList;
 use super::params::DemParams;
@@ -62,6 +64,20 @@ pub struct System {
     wall_history: Vec<[PairHistory; 2]>,
     parallel_min_atoms: usize,
     forces_valid: bool,
+    kick: integrator::KickFactors,
+    /// [`PairConstants`] of every listed pair, valid for the neighbour-list build and
+    /// the material in `pair_consts_for`.
+    pair_consts: Vec<PairConstants>,
+    pair_consts_for: Option<(u64, PairMaterial)>,
+    /// [`PairConstants`] of every sphere against the bottom and the top plate, valid for
+    /// the number of spheres and the plate materials in `wall_consts_for`.
+    wall_consts: Vec<[PairConstants; 2]>,
+    wall_consts_for: Option<(usize, PairMaterial, PairMaterial)>,
+    // Buffers reused from step to step (one result per pair / sphere / bond).
+    pair_out: Vec<Contrib>,
+    wall_out: Vec<WallContrib>,
+    bond_out: Vec<Contrib>,
+    atom_ft: Vec<(V3, V3)>,
 }
 
 impl System {
@@ -106,6 +122,15 @@ impl System {
             wall_history: Vec::new(),
             parallel_min_atoms: params.parallel_min_atoms,
             forces_valid: false,
+            kick: integrator::KickFactors::default(),
+            pair_consts: Vec::new(),
+            pair_consts_for: None,
+            wall_consts: Vec::new(),
+            wall_consts_for: None,
+            pair_out: Vec::new(),
+            wall_out: Vec::new(),
+            bond_out: Vec::new(),
+            atom_ft: Vec::new(),
         }
         .with_skin(params)
     }
@@ -152,83 +177,61 @@ impl System {
             integrator::refresh_atoms(&mut self.bodies, &self.pbox);
             self.compute_forces();
         }
-        let h = 0.5 * self.dt;
-        integrator::kick(&mut self.bodies, h);
+        self.kick.update(&self.bodies, 0.5 * self.dt);
+        integrator::kick_with(&mut self.bodies, &self.kick);
         integrator::drift(&mut self.bodies, self.dt, &self.pbox);
         self.compute_forces();
-        integrator::kick(&mut self.bodies, h);
+        integrator::kick_with(&mut self.bodies, &self.kick);
         self.time += self.dt;
         self.steps += 1;
     }
 
     /// Forces and torques on all bodies at the current positions and velocities.
+    ///
+    /// With one thread the pair and bond results are added to their two spheres as they
+    /// are computed, walls first, then pairs, then bonds, each in list order: per sphere
+    /// the same additions in the same order as the parallel path's gather over the
+    /// incidence lists, so the sums are bit-identical. (Non-touching pairs and broken bonds
+    /// are skipped; the gather adds their +0.0, which leaves a sum that started at +0.0
+    /// unchanged.)
     pub fn compute_forces(&mut self) {
         let b = &self.bodies;
         if self.neighbours.needs_rebuild(&b.apos, &self.pbox) {
             self.neighbours
                 .rebuild(&b.apos, &b.arad, &b.abody, &self.pbox);
         }
+        let pm = self.pair_material;
+        let nl = &mut self.neighbours;
+        if self.pair_consts_for != Some((nl.builds, pm)) {
+            self.pair_consts.clear();
+            self.pair_consts.extend(nl.pairs.iter().map(|p| {
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let rs = b.arad[i] + b.arad[j];
+                let (mi, mj) = (b.mass[b.abody[i] as usize], b.mass[b.abody[j] as usize]);
+                PairConstants::new(&pm, b.arad[i] * b.arad[j] / rs, mi * mj / (mi + mj))
+            }));
+            self.pair_consts_for = Some((nl.builds, pm));
+        }
         // A one-thread pool only adds hand-off latency (results are identical either way).
         let par = b.n_atoms() >= self.parallel_min_atoms && rayon::current_num_threads() > 1;
         let pbox = self.pbox;
         let dt = self.dt;
-        let pm = self.pair_material;
-
-        // --- pairs: one result per pair ---
-        let pair_fn = |(h, p): (&mut PairHistory, &[u32; 2])| -> Contrib {
-            let (i, j) = (p[0] as usize, p[1] as usize);
-            let d = pbox.separation(b.apos[i], b.apos[j]);
-            let rs = b.arad[i] + b.arad[j];
-            let dist2 = dot(d, d);
-            if dist2 >= rs * rs {
-                *h = PairHistory::default();
-                return Contrib::default();
-            }
-            let dist = dist2.sqrt();
-            let n = scale(d, 1.0 / dist);
-            let overlap = rs - dist;
-            let (li, lj) = (b.arad[i] - 0.5 * overlap, b.arad[j] - 0.5 * overlap);
-            let (bi, bj) = (b.abody[i] as usize, b.abody[j] as usize);
-            let (wi, wj) = (b.omega[bi], b.omega[bj]);
-            let vci = add(b.avel[i], cross(wi, scale(n, -li)));
-            let vcj = add(b.avel[j], cross(wj, scale(n, lj)));
-            let (mi, mj) = (b.mass[bi], b.mass[bj]);
-            let k = ContactKinematics {
-                overlap,
-                normal: n,
-                r_eff: b.arad[i] * b.arad[j] / rs,
-                m_eff: mi * mj / (mi + mj),
-                lever_i: li,
-                lever_j: lj,
-                v_rel: sub(vci, vcj),
-                omega_rel: sub(wi, wj),
-                dt,
-            };
-            let f = contact::evaluate(&pm, &k, h);
-            Contrib {
-                f: f.force_i,
-                ti: f.torque_i,
-                tj: f.torque_j,
-            }
-        };
-        let nl = &mut self.neighbours;
-        let pair_out: Vec<Contrib> = if par {
-            nl.history
-                .par_iter_mut()
-                .zip(nl.pairs.par_iter())
-                .with_min_len(64)
-                .map(pair_fn)
-                .collect()
-        } else {
-            nl.history
-                .iter_mut()
-                .zip(nl.pairs.iter())
-                .map(pair_fn)
-                .collect()
-        };
 
         // --- plates: one result per sphere ---
         let plates = self.plates;
+        let wall_key = Some((b.n_atoms(), plates.bottom_material, plates.top_material));
+        if self.wall_consts_for != wall_key {
+            self.wall_consts.clear();
+            self.wall_consts.extend((0..b.n_atoms()).map(|a| {
+                let (r, m) = (b.arad[a], b.mass[b.abody[a] as usize]);
+                [
+                    PairConstants::new(&plates.bottom_material, r, m),
+                    PairConstants::new(&plates.top_material, r, m),
+                ]
+            }));
+            self.wall_consts_for = wall_key;
+        }
+        let wall_consts = &self.wall_consts;
         let wall_fn = |(a, h): (usize, &mut [PairHistory; 2])| -> WallContrib {
             let r = b.arad[a];
             let z = b.apos[a][2];
@@ -240,14 +243,14 @@ impl System {
             }
             let k = b.abody[a] as usize;
             for (side, plate) in [(0, Plate::Bottom), (1, Plate::Top)] {
-                if let Some(f) = plates.contact(
+                if let Some(f) = plates.contact_with(
                     plate,
                     b.apos[a],
                     r,
                     b.avel[a],
                     b.omega[k],
-                    b.mass[k],
                     dt,
+                    &wall_consts[a][side],
                     &mut h[side],
                 ) {
                     out.f = add(out.f, f.force_i);
@@ -259,31 +262,65 @@ impl System {
             }
             out
         };
-        let wall_out: Vec<WallContrib> = if par {
+        if par {
             self.wall_history
                 .par_iter_mut()
                 .enumerate()
                 .with_min_len(64)
                 .map(wall_fn)
-                .collect()
+                .collect_into_vec(&mut self.wall_out);
         } else {
-            self.wall_history
-                .iter_mut()
-                .enumerate()
-                .map(wall_fn)
-                .collect()
+            self.wall_out.clear();
+            self.wall_out
+                .extend(self.wall_history.iter_mut().enumerate().map(wall_fn));
+        }
+
+        // --- pairs: one result per pair ---
+        let consts = &self.pair_consts;
+        let pair_fn = |h: &mut PairHistory, p: &[u32; 2], c: &PairConstants| -> Option<Contrib> {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            let d = pbox.separation(b.apos[i], b.apos[j]);
+            let rs = b.arad[i] + b.arad[j];
+            let dist2 = dot(d, d);
+            if dist2 >= rs * rs {
+                *h = PairHistory::default();
+                return None;
+            }
+            let dist = dist2.sqrt();
+            let n = scale(d, 1.0 / dist);
+            let overlap = rs - dist;
+            let (li, lj) = (b.arad[i] - 0.5 * overlap, b.arad[j] - 0.5 * overlap);
+            let (bi, bj) = (b.abody[i] as usize, b.abody[j] as usize);
+            let (wi, wj) = (b.omega[bi], b.omega[bj]);
+            let vci = add(b.avel[i], cross(wi, scale(n, -li)));
+            let vcj = add(b.avel[j], cross(wj, scale(n, lj)));
+            let k = ContactKinematics {
+                overlap,
+                normal: n,
+                r_eff: c.r_eff,
+                m_eff: c.m_eff,
+                lever_i: li,
+                lever_j: lj,
+                v_rel: sub(vci, vcj),
+                omega_rel: sub(wi, wj),
+                dt,
+            };
+            let f = contact::evaluate_with(&pm, &k, c, h);
+            Some(Contrib {
+                f: f.force_i,
+                ti: f.torque_i,
+                tj: f.torque_j,
+            })
         };
 
         // --- bonds: one result per bond ---
         let unit = self.bonds.unit;
-        let bs = &mut self.bonds;
-        let bond_fn = |((s, g), p): (
-            (&mut contact::BondState, &contact::BondGeometry),
-            &[u32; 2],
-        )|
-         -> Contrib {
+        let bond_fn = |s: &mut contact::BondState,
+                       g: &contact::BondGeometry,
+                       p: &[u32; 2]|
+         -> Option<Contrib> {
             if s.broken {
-                return Contrib::default();
+                return None;
             }
             let (i, j) = (p[0] as usize, p[1] as usize);
             let d = pbox.separation(b.apos[i], b.apos[j]);
@@ -307,65 +344,106 @@ impl System {
                     dt,
                 },
             );
-            Contrib {
+            Some(Contrib {
                 f: load.force_i,
                 ti: load.torque_i,
                 tj: load.torque_j,
-            }
+            })
         };
-        let bond_out: Vec<Contrib> = if par {
+
+        let bs = &mut self.bonds;
+        let atom_ft = &mut self.atom_ft;
+        if par {
+            nl.history
+                .par_iter_mut()
+                .zip(nl.pairs.par_iter())
+                .zip(consts.par_iter())
+                .with_min_len(64)
+                .map(|((h, p), c)| pair_fn(h, p, c).unwrap_or_default())
+                .collect_into_vec(&mut self.pair_out);
             bs.state
                 .par_iter_mut()
                 .zip(bs.geometry.par_iter())
                 .zip(bs.pairs.par_iter())
                 .with_min_len(64)
-                .map(bond_fn)
-                .collect()
-        } else {
-            bs.state
-                .iter_mut()
-                .zip(bs.geometry.iter())
-                .zip(bs.pairs.iter())
-                .map(bond_fn)
-                .collect()
-        };
+                .map(|((s, g), p)| bond_fn(s, g, p).unwrap_or_default())
+                .collect_into_vec(&mut self.bond_out);
 
-        // --- gather per sphere, fixed order ---
-        let nl = &self.neighbours;
-        let bs = &self.bonds;
-        let gather = |a: usize| -> (V3, V3) {
-            let mut f = wall_out[a].f;
-            let mut t = wall_out[a].t;
-            let rows = |start: &[u32], entries: &[u32], out: &[Contrib], f: &mut V3, t: &mut V3| {
-                if start.len() <= a + 1 {
-                    return;
-                }
-                for &e in &entries[start[a] as usize..start[a + 1] as usize] {
-                    let c = &out[(e >> 1) as usize];
-                    if e & 1 == 0 {
-                        *f = add(*f, c.f);
-                        *t = add(*t, c.ti);
-                    } else {
-                        *f = sub(*f, c.f);
-                        *t = add(*t, c.tj);
-                    }
-                }
+            // --- gather per sphere, fixed order ---
+            let (pair_out, bond_out, wall_out) = (&self.pair_out, &self.bond_out, &self.wall_out);
+            let (nl, bs) = (&*nl, &*bs);
+            let gather = |a: usize| -> (V3, V3) {
+                let mut f = wall_out[a].f;
+                let mut t = wall_out[a].t;
+                let rows =
+                    |start: &[u32], entries: &[u32], out: &[Contrib], f: &mut V3, t: &mut V3| {
+                        if start.len() <= a + 1 {
+                            return;
+                        }
+                        for &e in &entries[start[a] as usize..start[a + 1] as usize] {
+                            let c = &out[(e >> 1) as usize];
+                            if e & 1 == 0 {
+                                *f = add(*f, c.f);
+                                *t = add(*t, c.ti);
+                            } else {
+                                *f = sub(*f, c.f);
+                                *t = add(*t, c.tj);
+                            }
+                        }
+                    };
+                rows(&nl.start, &nl.entries, pair_out, &mut f, &mut t);
+                rows(&bs.start, &bs.entries, bond_out, &mut f, &mut t);
+                (f, t)
             };
-            rows(&nl.start, &nl.entries, &pair_out, &mut f, &mut t);
-            rows(&bs.start, &bs.entries, &bond_out, &mut f, &mut t);
-            (f, t)
-        };
-        let n_atoms = self.bodies.n_atoms();
-        let atom_ft: Vec<(V3, V3)> = if par {
-            (0..n_atoms)
+            (0..b.n_atoms())
                 .into_par_iter()
                 .with_min_len(64)
                 .map(gather)
-                .collect()
+                .collect_into_vec(atom_ft);
         } else {
-            (0..n_atoms).map(gather).collect()
-        };
-        self.top_force = wall_out.iter().map(|w| w.top_fz).sum();
+            atom_ft.clear();
+            atom_ft.extend(self.wall_out.iter().map(|w| (w.f, w.t)));
+            // The pair list is sorted by its first sphere: the run of pairs of sphere i
+            // sums into locals, stored once (i is not the second sphere of any pair in
+            // its run, so no addition is reordered).
+            let mut run: Option<(usize, V3, V3)> = None;
+            for ((h, p), c) in nl.history.iter_mut().zip(&nl.pairs).zip(consts) {
+                let Some(out) = pair_fn(h, p, c) else {
+                    continue;
+                };
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let (mut fi, mut ti) = match run {
+                    Some((r, f, t)) if r == i => (f, t),
+                    _ => {
+                        if let Some((r, f, t)) = run {
+                            atom_ft[r] = (f, t);
+                        }
+                        atom_ft[i]
+                    }
+                };
+                fi = add(fi, out.f);
+                ti = add(ti, out.ti);
+                run = Some((i, fi, ti));
+                let (fj, tj) = &mut atom_ft[j];
+                *fj = sub(*fj, out.f);
+                *tj = add(*tj, out.tj);
+            }
+            if let Some((r, f, t)) = run {
+                atom_ft[r] = (f, t);
+            }
+            for ((s, g), p) in bs.state.iter_mut().zip(&bs.geometry).zip(&bs.pairs) {
+                if let Some(c) = bond_fn(s, g, p) {
+                    let (i, j) = (p[0] as usize, p[1] as usize);
+                    let (fi, ti) = &mut atom_ft[i];
+                    *fi = add(*fi, c.f);
+                    *ti = add(*ti, c.ti);
+                    let (fj, tj) = &mut atom_ft[j];
+                    *fj = sub(*fj, c.f);
+                    *tj = add(*tj, c.tj);
+                }
+            }
+        }
+        self.top_force = self.wall_out.iter().map(|w| w.top_fz).sum();
 
         // --- per body ---
         let g = self.gravity;
@@ -374,7 +452,13 @@ impl System {
             let (s, n) = b.atoms[k];
             let mut f = [0.0, 0.0, -g * b.mass[k]];
             let mut t = [0.0; 3];
-            for (a, &(fa, ta)) in atom_ft.iter().enumerate().skip(s as usize).take(n as usize) {
+            for (a, &(fa, ta)) in self
+                .atom_ft
+                .iter()
+                .enumerate()
+                .skip(s as usize)
+                .take(n as usize)
+            {
                 f = add(f, fa);
                 t = add(add(t, ta), cross(b.aarm[a], fa));
             }

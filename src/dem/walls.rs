@@ -3,7 +3,9 @@
 //! it gets the same contact units as a particle pair with R* = R_i and m* = the
 //! sphere's body mass, using the plate's material.
 
-use super::contact::{self, ContactKinematics, PairForces, PairHistory, PairMaterial};
+use super::contact::{
+    self, ContactKinematics, PairConstants, PairForces, PairHistory, PairMaterial,
+};
 use super::vec3::{add, cross, scale, V3};
 
 /// Which plate.
@@ -43,6 +45,28 @@ impl Plates {
         dt: f64,
         h: &mut PairHistory,
     ) -> Option<PairForces> {
+        let mat = match plate {
+            Plate::Bottom => &self.bottom_material,
+            Plate::Top => &self.top_material,
+        };
+        self.contact_with(plate, x, r, v, w, dt, &PairConstants::new(mat, r, mass), h)
+    }
+
+    /// [`Plates::contact`] with the sphere's constants against this plate computed
+    /// beforehand (`c` = `PairConstants::new(plate material, r, mass)`: bit-identical).
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn contact_with(
+        &self,
+        plate: Plate,
+        x: V3,
+        r: f64,
+        v: V3,
+        w: V3,
+        dt: f64,
+        c: &PairConstants,
+        h: &mut PairHistory,
+    ) -> Option<PairForces> {
         let (gap, normal, wall_v, mat) = match plate {
             Plate::Bottom => (
                 x[2] - self.bottom_z,
@@ -68,14 +92,14 @@ impl Plates {
         let k = ContactKinematics {
             overlap,
             normal,
-            r_eff: r,
-            m_eff: mass,
+            r_eff: c.r_eff,
+            m_eff: c.m_eff,
             lever_i: lever,
             lever_j: 0.0,
             v_rel: [vc[0] - wall_v[0], vc[1] - wall_v[1], vc[2] - wall_v[2]],
             omega_rel: w,
             dt,
         };
-        Some(contact::evaluate(mat, &k, h))
+        Some(contact::evaluate_with(mat, &k, c, h))
     }
 }

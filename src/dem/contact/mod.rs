@@ -188,11 +188,60 @@ pub trait ContactModel {
     );
 }
 
+/// The parts of a contact's coefficients that depend only on the two bodies (R*, m*),
+/// not on the overlap: the loading stiffness k1 = 4/3·√R*·E* (after eq. 4) and the
+/// LIGGGHTS-flavour damping coefficient γ_n = factor·√(m*·k1). The native engine
+/// computes them once per neighbour-list build for every listed pair (saving two square
+/// roots and two divisions per contact and step); the values are bit-identical to the
+/// ones the units compute on the fly.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairConstants {
+    /// R* (as in [`ContactKinematics::r_eff`]).
+    pub r_eff: f64,
+    /// m* (as in [`ContactKinematics::m_eff`]).
+    pub m_eff: f64,
+    /// k1 = [`PairMaterial::k1`]`(r_eff)`.
+    pub k1: f64,
+    /// `liggghts_compat` only: γ_n = damping factor·√(m*·k1) (0 in the seed flavour,
+    /// where β of eq. 5 depends on the overlap).
+    pub gamma_k1: f64,
+}
+
+impl PairConstants {
+    /// The constants of a contact of material `m` with R* = `r_eff`, m* = `m_eff`.
+    #[inline]
+    pub fn new(m: &PairMaterial, r_eff: f64, m_eff: f64) -> PairConstants {
+        let k1 = m.k1(r_eff);
+        PairConstants {
+            r_eff,
+            m_eff,
+            k1,
+            gamma_k1: if m.compat {
+                m.damping_factor() * (m_eff * k1).sqrt()
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
 /// Evaluate normal, tangential and rolling units on one touching contact, in that order.
 #[inline]
 pub fn evaluate(m: &PairMaterial, k: &ContactKinematics, h: &mut PairHistory) -> PairForces {
+    evaluate_with(m, k, &PairConstants::new(m, k.r_eff, k.m_eff), h)
+}
+
+/// [`evaluate`] with the pair's constants computed beforehand (`c` must be
+/// `PairConstants::new(m, k.r_eff, k.m_eff)`; the result is then bit-identical).
+#[inline]
+pub fn evaluate_with(
+    m: &PairMaterial,
+    k: &ContactKinematics,
+    c: &PairConstants,
+    h: &mut PairHistory,
+) -> PairForces {
     let mut out = PairForces::default();
-    EepaNormal.apply(m, k, h, &mut out);
+    EepaNormal::apply_with(m, k, c, h, &mut out);
     TangentialSpring.apply(m, k, h, &mut out);
     RollingCdt.apply(m, k, h, &mut out);
     out

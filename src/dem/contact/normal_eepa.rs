@@ -28,7 +28,9 @@
 //! which over-damps by √(k1 / (n k1 δⁿ⁻¹)) ≈ 70× at δ ≈ 10 nm; `F = −γ_n v_n + F_c + f0`,
 //! clipped at 0 when negative and there is no adhesion (`limitForce`).
 
-use super::{pow_n, ContactKinematics, ContactModel, PairForces, PairHistory, PairMaterial};
+use super::{
+    pow_n, ContactKinematics, ContactModel, PairConstants, PairForces, PairHistory, PairMaterial,
+};
 use crate::dem::vec3::scale;
 
 /// The EEPA normal unit.
@@ -40,7 +42,12 @@ impl EepaNormal {
     /// the plastic overlap `dp_n` (= δ_pⁿ). Returns (f_hys, k_adh·δˣ).
     #[inline]
     pub fn hysteretic(m: &PairMaterial, r_eff: f64, delta: f64, dp_n: &mut f64) -> (f64, f64) {
-        let k1 = m.k1(r_eff);
+        Self::hysteretic_k1(m, m.k1(r_eff), delta, dp_n)
+    }
+
+    /// [`EepaNormal::hysteretic`] with k1 given (the pair's [`PairConstants::k1`]).
+    #[inline]
+    pub fn hysteretic_k1(m: &PairMaterial, k1: f64, delta: f64, dp_n: &mut f64) -> (f64, f64) {
         let k2 = k1 * m.k2_over_k1;
         let dn = pow_n(delta, m.exponent);
         let adh = if m.kadh_over_k1 == 0.0 {
@@ -74,12 +81,27 @@ impl ContactModel for EepaNormal {
         h: &mut PairHistory,
         out: &mut PairForces,
     ) {
+        Self::apply_with(m, k, &PairConstants::new(m, k.r_eff, k.m_eff), h, out);
+    }
+}
+
+impl EepaNormal {
+    /// [`ContactModel::apply`] with the pair's constants (k1, and γ_n of the LIGGGHTS
+    /// flavour) computed beforehand; `c` must be `PairConstants::new(m, k.r_eff, k.m_eff)`.
+    #[inline]
+    pub fn apply_with(
+        m: &PairMaterial,
+        k: &ContactKinematics,
+        c: &PairConstants,
+        h: &mut PairHistory,
+        out: &mut PairForces,
+    ) {
         let delta = k.overlap;
         let vn = crate::dem::vec3::dot(k.v_rel, k.normal);
-        let k1 = m.k1(k.r_eff);
-        let fac = m.damping_factor();
+        let k1 = c.k1;
         let (f_hys, f_adh, gamma_n, fn_total) = if !m.compat {
-            let (f_hys, f_adh) = Self::hysteretic(m, k.r_eff, delta, &mut h.plastic);
+            let fac = m.damping_factor();
+            let (f_hys, f_adh) = Self::hysteretic_k1(m, k1, delta, &mut h.plastic);
             let k_lin = m.exponent * k1 * pow_n(delta, m.exponent - 1.0);
             let beta = fac * (k.m_eff * k_lin).sqrt();
             (f_hys, f_adh, beta, f_hys - beta * vn)
@@ -136,7 +158,7 @@ impl ContactModel for EepaNormal {
                 h.prev = delta;
                 f
             };
-            let gamma = fac * (k.m_eff * k1).sqrt();
+            let gamma = c.gamma_k1;
             let mut f = -gamma * vn + f_c + m.f0_n;
             // limitForce: only in the k_adh = 0 deck (the LIGGGHTS engine's choice).
             if f < 0.0 && k_adh == 0.0 && m.f0_n == 0.0 {
