@@ -13,16 +13,18 @@ fn env_f(name: &str, default: f64) -> f64 {
 #[test]
 #[ignore]
 fn dem_study_run() {
-    let mut p = match std::env::var("DEM_PRESET") {
-        Ok(name) => {
-            DemParams::from_case(&calsim::case::presets::preset_case(&name).expect("preset"))
-        }
-        Err(_) => DemParams::default(),
+    let case = std::env::var("DEM_PRESET")
+        .ok()
+        .map(|name| calsim::case::presets::preset_case(&name).expect("preset"));
+    let mut p = match &case {
+        Some(c) => DemParams::from_case(c),
+        None => DemParams::default(),
     };
-    if std::env::var("DEM_PRESET").is_ok() {
+    if let Some(c) = &case {
         p.speed_scale = env_f("DEM_SPEED_SCALE", p.speed_scale);
         p.seed = env_f("DEM_SEED", p.seed as f64) as u64;
-        return report(p);
+        // The pore stage's view of each packing, at the preset's voxel size.
+        return report(p, Some(c.pore.voxel_size_um * 1e-6));
     }
     p.particles.count = env_f("DEM_COUNT", 50.0) as usize;
     p.particles.sizes = vec![(env_f("DEM_D_UM", 10.0) * 1e-6, 1.0)];
@@ -36,10 +38,13 @@ fn dem_study_run() {
             spheres: 9,
         };
     }
-    report(p);
+    report(p, None);
 }
 
-fn report(p: DemParams) {
+/// Run `p` and print one line per degree; with `voxel_m`, also the pore stage's voxel
+/// porosity and geometric porosity (`pore::summarise`, overlaps counted once) of the
+/// packing.
+fn report(p: DemParams, voxel_m: Option<f64>) {
     let out = dem::run(&p, &mut |_| {}).expect("run");
     let i = &out.info;
     eprintln!(
@@ -54,8 +59,17 @@ fn report(p: DemParams) {
             .map(|s| 4.0 / 3.0 * std::f64::consts::PI * s.radius_m.powi(3))
             .sum();
         let vbox = pk.box_m[0] * pk.box_m[1] * pk.bed_height_m();
+        let pore = voxel_m.map_or(String::new(), |v| {
+            let (s, _) = calsim::pore::summarise(pk, v);
+            format!(
+                " voxel_porosity {:.5} geometric_porosity {:.5} voxel_um {}",
+                s.porosity_voxel,
+                s.porosity,
+                v * 1e6
+            )
+        });
         eprintln!(
-            "deg {:5.1} top {:.3e} P {:.3e} Pa porosity~ {:.4} I {:?} broken {}",
+            "deg {:5.1} top {:.3e} P {:.3e} Pa porosity~ {:.4} I {:?} broken {}{pore}",
             pk.degree_pct,
             pk.top_z_m,
             pk.top_pressure_pa,
