@@ -5,5 +5,5 @@
 # About two minutes. Usage: scripts/bench-dem.sh
 set -e
 cd "$(dirname "$0")/.."
-RAYON_NUM_THREADS=1 cargo test --test dem_bench -- --ignored --nocapture --test-threads 1 2>&1 \
+RAYON_NUM_THREADS=1 cargo test --test dem_bench native_vs_liggghts_throughput -- --ignored --exact --nocapture --test-threads 1 2>&1 \
   | grep -oE "(native threads|sphere deck|multi-sphere deck).*|panicked.*|test result.*"

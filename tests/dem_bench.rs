@@ -107,13 +107,19 @@ fn native_sphere_deck() {
     let mut case = preset_case("sphere-10um").unwrap();
     let mut settle = calsim::dem::DemParams::from_case(&case);
     settle.degrees_pct = vec![0.0];
+    if let Ok(v) = std::env::var("DEM_SKIN") {
+        settle.skin_ratio = v.parse().unwrap();
+    }
     let settled = calsim::dem::run(&settle, &mut |_| {})
         .unwrap()
         .packings
         .remove(0);
     case.dem.speed_scale = 200.0;
     let case = like_for_like_case(&case).unwrap();
-    let np = calsim::dem::DemParams::from_case(&case);
+    let mut np = calsim::dem::DemParams::from_case(&case);
+    if let Ok(v) = std::env::var("DEM_SKIN") {
+        np.skin_ratio = v.parse().unwrap();
+    }
     // The shared machine moves a run's time by ±20 %: the fastest of a few repetitions.
     let reps: usize = std::env::var("DEM_BENCH_REPEAT")
         .ok()

@@ -269,10 +269,7 @@ impl System {
                 .with_min_len(64)
                 .map(wall_fn)
                 .collect_into_vec(&mut self.wall_out);
-        } else {
-            self.wall_out.clear();
-            self.wall_out
-                .extend(self.wall_history.iter_mut().enumerate().map(wall_fn));
+            self.top_force = self.wall_out.iter().map(|w| w.top_fz).sum();
         }
 
         // --- pairs: one result per pair ---
@@ -401,8 +398,18 @@ impl System {
                 .map(gather)
                 .collect_into_vec(atom_ft);
         } else {
+            // Plates straight into the per-sphere sums (their first terms).
             atom_ft.clear();
-            atom_ft.extend(self.wall_out.iter().map(|w| (w.f, w.t)));
+            self.top_force = self
+                .wall_history
+                .iter_mut()
+                .enumerate()
+                .map(|x| {
+                    let w = wall_fn(x);
+                    atom_ft.push((w.f, w.t));
+                    w.top_fz
+                })
+                .sum();
             // The pair list is sorted by its first sphere: the run of pairs of sphere i
             // sums into locals, stored once (i is not the second sphere of any pair in
             // its run, so no addition is reordered).
@@ -443,7 +450,6 @@ impl System {
                 }
             }
         }
-        self.top_force = self.wall_out.iter().map(|w| w.top_fz).sum();
 
         // --- per body ---
         let g = self.gravity;
