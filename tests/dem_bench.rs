@@ -163,3 +163,33 @@ fn thread_cpu_s() -> f64 {
         .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
         .map_or(f64::NAN, |ns| ns * 1e-9)
 }
+
+/// The native side of the multi-sphere deck alone (for profiling): the
+/// `ellipsoid-12um` deck of `native_vs_liggghts_throughput`, with a fingerprint of the
+/// 10 % packing.
+/// `RAYON_NUM_THREADS=1 cargo test --test dem_bench native_multisphere_deck -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: native multi-sphere deck only"]
+fn native_multisphere_deck() {
+    let mut case = preset_case("ellipsoid-12um").unwrap();
+    case.calendering.degrees_pct = vec![0.0, 10.0];
+    case.dem.speed_scale = 200.0;
+    case.dem.max_settle_time_s = 2e-5;
+    let case = like_for_like_case(&case).unwrap();
+    let np = calsim::dem::DemParams::from_case(&case);
+    let cpu0 = thread_cpu_s();
+    let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
+    let cpu = thread_cpu_s() - cpu0;
+    let atoms = nat.packings[1].spheres.len();
+    let fp = nat.packings[1]
+        .spheres
+        .iter()
+        .flat_map(|s| s.position_m)
+        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    println!(
+        "native multi-sphere deck: {} steps x {atoms} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU; fingerprint {fp:016x}",
+        nat.info.steps,
+        nat.info.wall_s,
+        nat.info.steps as f64 * atoms as f64 / nat.info.wall_s,
+    );
+}

@@ -398,18 +398,32 @@ impl System {
                 .map(gather)
                 .collect_into_vec(atom_ft);
         } else {
-            // Plates straight into the per-sphere sums (their first terms).
+            // Plates straight into the per-sphere sums (their first terms). The top-plate
+            // force is summed as `Iterator::sum` would (its start value, every sphere's
+            // term in order), so it has the parallel path's bits. A sphere clear of both
+            // plates is handled here: through `wall_fn` its zero result went through the
+            // stack (a quarter of a multi-sphere step, most spheres being clear).
+            let zero = ([0.0; 3], [0.0; 3]);
             atom_ft.clear();
-            self.top_force = self
+            atom_ft.resize(b.n_atoms(), zero);
+            let mut top: f64 = std::iter::empty::<f64>().sum();
+            for (a, (h, ft)) in self
                 .wall_history
                 .iter_mut()
+                .zip(atom_ft.iter_mut())
                 .enumerate()
-                .map(|x| {
-                    let w = wall_fn(x);
-                    atom_ft.push((w.f, w.t));
-                    w.top_fz
-                })
-                .sum();
+            {
+                let (r, z) = (b.arad[a], b.apos[a][2]);
+                if z - r >= plates.bottom_z && z + r <= plates.top_z {
+                    *h = [PairHistory::default(); 2];
+                    top += 0.0;
+                    continue;
+                }
+                let w = wall_fn((a, h));
+                *ft = (w.f, w.t);
+                top += w.top_fz;
+            }
+            self.top_force = top;
             // The pair list is sorted by its first sphere: the run of pairs of sphere i
             // sums into locals, stored once (i is not the second sphere of any pair in
             // its run, so no addition is reordered).
