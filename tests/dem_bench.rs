@@ -5,7 +5,9 @@
 //!
 //! - sphere deck: the `sphere-10um` preset's bed (137 spheres, settled natively)
 //!   calendered to 30 % by both engines from the same packing, under the same model
-//!   and time step (`workflow::crossval::like_for_like_case`), plate at 2 m/s;
+//!   and time step (`workflow::crossval::like_for_like_case`), plate at 2 m/s; the
+//!   fastest of 3 native and 2 LIGGGHTS runs (one run is 3–15 s, which load moves by
+//!   ±30 %);
 //! - multi-sphere deck: the `ellipsoid-12um` preset (55 nine-sphere ellipsoids, 495
 //!   spheres) inserted, settled (at most 2e-5 s) and calendered to 10 % by each
 //!   engine, same model and time step (LIGGGHTS cannot read clumps back, so each
@@ -50,16 +52,38 @@ fn native_vs_liggghts_throughput() {
     case.dem.speed_scale = 200.0;
     let case = like_for_like_case(&case).unwrap();
     let np = calsim::dem::DemParams::from_case(&case);
-    let nat = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+    // One 3–15 s run moves by ±30 % on the shared machine: the fastest of 3 native and 2
+    // LIGGGHTS runs of the same deck (every time printed).
+    let nats: Vec<_> = (0..3)
+        .map(|_| calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap())
+        .collect();
     let lp = LiggghtsParams::from_case(&case).unwrap();
-    let lig = liggghts::calender_from(
-        &lp,
-        &settled,
-        &tmp.path().join("spheres"),
-        tmp.path(),
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let ligs: Vec<_> = (0..2)
+        .map(|k| {
+            liggghts::calender_from(
+                &lp,
+                &settled,
+                &tmp.path().join(format!("spheres{k}")),
+                tmp.path(),
+                &mut |_, _| {},
+            )
+            .unwrap()
+        })
+        .collect();
+    let walls = |w: Vec<f64>| w.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>();
+    println!(
+        "sphere deck runs: native {:?} s, LIGGGHTS {:?} s",
+        walls(nats.iter().map(|o| o.info.wall_s).collect()),
+        walls(ligs.iter().map(|o| o.wall_s).collect())
+    );
+    let nat = nats
+        .iter()
+        .min_by(|a, b| a.info.wall_s.total_cmp(&b.info.wall_s))
+        .unwrap();
+    let lig = ligs
+        .iter()
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+        .unwrap();
     let n = settled.spheres.len();
     println!(
         "sphere deck: dt {:e} s both; pressure at 30 % native {:.4e} Pa, LIGGGHTS {:.4e} Pa",
