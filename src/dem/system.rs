@@ -10,7 +10,9 @@
 //!
 //! The parallel loops write one result per pair / sphere / bond (no atomics, no
 //! shared accumulators) and the gathers sum in a fixed order, so the trajectory is
-//! bit-identical for any number of threads (tested with 1 and 2 threads).
+//! bit-identical for any number of threads (tested with 1 and 2 threads). With one
+//! thread the results are added to their spheres as they are computed, in the same
+//! per-sphere order as the gather (same bits, no per-step result vectors).
 
 use rayon::prelude::*;
 

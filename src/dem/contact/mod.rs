@@ -5,6 +5,9 @@
 //! - [`rolling`]: [`RollingCdt`], the constant directional rolling torque (after eq. 10).
 //! - [`bond`]: [`BinderBond`], the Potyondy–Cundall binder bond (eq. 11–16); it has its own
 //!   state ([`BondState`]) because a bond is not a contact.
+//! - [`PairMaterial`] (effective E*, G*, coefficients of a kind of contact),
+//!   [`PairConstants`] (k1, R*, m*, the compat γ_n of one pair, computed once per
+//!   neighbour-list build), [`evaluate`] / [`evaluate_with`] (the three units in order).
 //!
 //! Each unit has two flavours chosen by [`PairMaterial::compat`]: the seed's equations
 //! (default), or LIGGGHTS 3.8's `model edinburgh fixKc on` / `tangential history` /
