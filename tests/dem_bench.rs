@@ -5,7 +5,9 @@
 //!
 //! - sphere deck: the `sphere-10um` preset's bed (137 spheres, settled natively)
 //!   calendered to 30 % by both engines from the same packing, under the same model
-//!   and time step (`workflow::crossval::like_for_like_case`), plate at 2 m/s;
+//!   and time step (`workflow::crossval::like_for_like_case`), plate at 2 m/s; the
+//!   fastest of 3 native and 2 LIGGGHTS runs (one run is 3–15 s, which load moves by
+//!   ±30 %);
 //! - multi-sphere deck: the `ellipsoid-12um` preset (55 nine-sphere ellipsoids, 495
 //!   spheres) inserted, settled (at most 2e-5 s) and calendered to 10 % by each
 //!   engine, same model and time step (LIGGGHTS cannot read clumps back, so each
@@ -50,16 +52,38 @@ fn native_vs_liggghts_throughput() {
     case.dem.speed_scale = 200.0;
     let case = like_for_like_case(&case).unwrap();
     let np = calsim::dem::DemParams::from_case(&case);
-    let nat = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+    // One 3–15 s run moves by ±30 % on the shared machine: the fastest of 3 native and 2
+    // LIGGGHTS runs of the same deck (every time printed).
+    let nats: Vec<_> = (0..3)
+        .map(|_| calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap())
+        .collect();
     let lp = LiggghtsParams::from_case(&case).unwrap();
-    let lig = liggghts::calender_from(
-        &lp,
-        &settled,
-        &tmp.path().join("spheres"),
-        tmp.path(),
-        &mut |_, _| {},
-    )
-    .unwrap();
+    let ligs: Vec<_> = (0..2)
+        .map(|k| {
+            liggghts::calender_from(
+                &lp,
+                &settled,
+                &tmp.path().join(format!("spheres{k}")),
+                tmp.path(),
+                &mut |_, _| {},
+            )
+            .unwrap()
+        })
+        .collect();
+    let walls = |w: Vec<f64>| w.iter().map(|t| format!("{t:.2}")).collect::<Vec<_>>();
+    println!(
+        "sphere deck runs: native {:?} s, LIGGGHTS {:?} s",
+        walls(nats.iter().map(|o| o.info.wall_s).collect()),
+        walls(ligs.iter().map(|o| o.wall_s).collect())
+    );
+    let nat = nats
+        .iter()
+        .min_by(|a, b| a.info.wall_s.total_cmp(&b.info.wall_s))
+        .unwrap();
+    let lig = ligs
+        .iter()
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+        .unwrap();
     let n = settled.spheres.len();
     println!(
         "sphere deck: dt {:e} s both; pressure at 30 % native {:.4e} Pa, LIGGGHTS {:.4e} Pa",
@@ -95,4 +119,101 @@ fn native_vs_liggghts_throughput() {
         (lig.steps, atoms, lig.wall_s),
     );
     assert!(r1 > 0.0 && r2 > 0.0);
+}
+
+/// The native side of the sphere deck alone (for profiling with `perf record` and for
+/// checking that a speed-up leaves the trajectory bit-identical): prints the rate and a
+/// fingerprint of the 30 % packing (the bits of every sphere centre, folded).
+/// `RAYON_NUM_THREADS=1 cargo test --test dem_bench native_sphere_deck -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: native sphere deck only"]
+fn native_sphere_deck() {
+    let mut case = preset_case("sphere-10um").unwrap();
+    let mut settle = calsim::dem::DemParams::from_case(&case);
+    settle.degrees_pct = vec![0.0];
+    if let Ok(v) = std::env::var("DEM_SKIN") {
+        settle.skin_ratio = v.parse().unwrap();
+    }
+    let settled = calsim::dem::run(&settle, &mut |_| {})
+        .unwrap()
+        .packings
+        .remove(0);
+    case.dem.speed_scale = 200.0;
+    let case = like_for_like_case(&case).unwrap();
+    let mut np = calsim::dem::DemParams::from_case(&case);
+    if let Ok(v) = std::env::var("DEM_SKIN") {
+        np.skin_ratio = v.parse().unwrap();
+    }
+    // The shared machine moves a run's time by ±20 %: the fastest of a few repetitions.
+    let reps: usize = std::env::var("DEM_BENCH_REPEAT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3);
+    let mut cpu = f64::INFINITY;
+    let mut nat = None;
+    for _ in 0..reps.max(1) {
+        let cpu0 = thread_cpu_s();
+        let out = calsim::dem::calender_from(&np, &settled, &mut |_| {}).unwrap();
+        cpu = cpu.min(thread_cpu_s() - cpu0);
+        if nat
+            .as_ref()
+            .is_none_or(|n: &calsim::dem::DemOutput| out.info.wall_s < n.info.wall_s)
+        {
+            nat = Some(out);
+        }
+    }
+    let nat = nat.unwrap();
+    let n = settled.spheres.len();
+    let fp = nat.packings[3]
+        .spheres
+        .iter()
+        .flat_map(|s| s.position_m)
+        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    println!(
+        "native sphere deck: {} steps x {n} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU (fastest of {reps}) ({:.3e} sphere-steps per CPU-s); P30 {:e} Pa; fingerprint {fp:016x}",
+        nat.info.steps,
+        nat.info.wall_s,
+        nat.info.steps as f64 * n as f64 / nat.info.wall_s,
+        nat.info.steps as f64 * n as f64 / cpu,
+        nat.packings[3].top_pressure_pa
+    );
+}
+
+/// CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, first field in
+/// ns); the one-thread native engine runs on the calling thread. NaN elsewhere.
+fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// The native side of the multi-sphere deck alone (for profiling): the
+/// `ellipsoid-12um` deck of `native_vs_liggghts_throughput`, with a fingerprint of the
+/// 10 % packing.
+/// `RAYON_NUM_THREADS=1 cargo test --test dem_bench native_multisphere_deck -- --ignored --nocapture`
+#[test]
+#[ignore = "benchmark: native multi-sphere deck only"]
+fn native_multisphere_deck() {
+    let mut case = preset_case("ellipsoid-12um").unwrap();
+    case.calendering.degrees_pct = vec![0.0, 10.0];
+    case.dem.speed_scale = 200.0;
+    case.dem.max_settle_time_s = 2e-5;
+    let case = like_for_like_case(&case).unwrap();
+    let np = calsim::dem::DemParams::from_case(&case);
+    let cpu0 = thread_cpu_s();
+    let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
+    let cpu = thread_cpu_s() - cpu0;
+    let atoms = nat.packings[1].spheres.len();
+    let fp = nat.packings[1]
+        .spheres
+        .iter()
+        .flat_map(|s| s.position_m)
+        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    println!(
+        "native multi-sphere deck: {} steps x {atoms} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU; fingerprint {fp:016x}",
+        nat.info.steps,
+        nat.info.wall_s,
+        nat.info.steps as f64 * atoms as f64 / nat.info.wall_s,
+    );
 }
