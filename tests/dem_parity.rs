@@ -664,3 +664,122 @@ fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
         }
     }
 }
+
+/// One run of the ghost-mass check: two 2-sphere `fix multisphere` bodies, body 1 driven
+/// at 5 m/s along x into body 2 at rest, body centres at `x1_um`, `x2_um` in a 100 µm
+/// periodic box. Returns the sub-spheres' (id, vx, mass) at the end, sorted by id.
+fn two_clump_collision(exe: &std::path::Path, x1_um: f64, x2_um: f64) -> Vec<(u64, f64, f64)> {
+    let dir = tempfile::tempdir().unwrap();
+    // materials.in (the decks' `edinburgh` contacts and switches) comes with the golden deck.
+    let g = GoldenParams {
+        diameter_1_m: 10e-6,
+        diameter_2_m: 10e-6,
+        gap_m: 1e-9,
+        speed_m_s: 0.01,
+        load_steps: 1,
+        unload_steps: 1,
+        dump_every: 1,
+    };
+    deck::write_golden(&LiggghtsParams::defaults(), &g, dir.path()).unwrap();
+    // Insertion regions 10 µm either side of each centre; the seeds are the same in every
+    // run, so the random offsets are too and the runs differ by a translation only.
+    let region = |x: f64| {
+        format!(
+            "{:e} {:e} 40e-6 60e-6 40e-6 60e-6",
+            (x - 10.0) * 1e-6,
+            (x + 10.0) * 1e-6
+        )
+    };
+    let deck = format!(
+        "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\n\
+         communicate single vel yes\nunits si\nhard_particles yes\n\
+         region domain block 0 1e-4 0 1e-4 0 1e-4 units box\ncreate_box 3 domain\n\
+         neighbor 5e-7 bin\nneigh_modify delay 0\ninclude materials.in\ntimestep 2e-11\n\
+         fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant 4.74e3 \
+         volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -4e-6 0 0 5e-6 4e-6 0 0 5e-6 type 1\n\
+         fix pdd all particledistribution/discrete/numberbased 15485863 1 pts1 1.0\n\
+         fix ms all multisphere\n\
+         region r1 block {} units box volume_limit 1e-30\n\
+         region r2 block {} units box volume_limit 1e-30\n\
+         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 5 0 0 particles_in_region 1 region r1\n\
+         fix ins2 all insert/pack seed 49979687 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 0 0 0 particles_in_region 1 region r2\n\
+         run 1\nrun 150000\n\
+         write_dump all custom end.dump id vx mass modify format \"%d %.17g %.17g\"\n",
+        region(x1_um),
+        region(x2_um)
+    );
+    std::fs::write(dir.path().join("in.ghost"), deck).unwrap();
+    let cmd =
+        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.ghost"]);
+    runner::run(&cmd, &mut |_| {}).unwrap();
+    let f = read_dump(&dir.path().join("end.dump"))
+        .unwrap()
+        .pop()
+        .unwrap();
+    let (ci, cv, cm) = (
+        f.column("id").unwrap(),
+        f.column("vx").unwrap(),
+        f.column("mass").unwrap(),
+    );
+    let mut rows: Vec<(u64, f64, f64)> = (0..f.n_atoms())
+        .map(|r| (f.get(r, ci) as u64, f.get(r, cv), f.get(r, cm)))
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows
+}
+
+/// Parity 6c: LIGGGHTS 3.8 damps a clump contact across the periodic x boundary (through
+/// a ghost image) exactly as one inside the box, and every `fix multisphere` sub-sphere
+/// carries its body's mass as `rmass`. So `pair_gran`'s int cast of the ghost
+/// `mass_rigid` (`src/pair_gran.cpp`, `unpack_comm`) plays no part: that array is filled
+/// only under a `fix rigid`, which the decks do not use, and the fallback `rmass` is
+/// the body mass anyway. The native compat m* = M_i M_j / (M_i + M_j) is what LIGGGHTS
+/// uses on both sides of such a contact.
+#[test]
+fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
+    let name = "liggghts_clump_contact_across_periodic_boundary_matches_interior";
+    let Some(exe) = tools::require_or_skip("liggghts", name) else {
+        return;
+    };
+    // Interior: the touching sub-spheres meet near x = 42.5 µm. Across the boundary:
+    // body 1 at 87.5 µm, body 2 at 12.5 µm; they meet at x = 100 µm ≡ 0 through ghosts.
+    let inside = two_clump_collision(&exe, 30.0, 55.0);
+    let across = two_clump_collision(&exe, 87.5, 12.5);
+    assert_eq!(inside.len(), 4);
+    // Body mass of the 2-sphere union (radius 5 µm, centres 8 µm apart), ρ = 4740 kg/m³.
+    let (r, h) = (5e-6f64, 1e-6f64); // cap height on each side of the lens: r − 4 µm
+    let cap = std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0;
+    let body_mass = 4740.0 * (2.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) - 2.0 * cap);
+    let sphere_mass = 4740.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let mut dv = 0.0f64;
+    for (a, b) in inside.iter().zip(&across) {
+        assert_eq!(a.0, b.0);
+        // LIGGGHTS estimates the union volume by Monte Carlo: 1 % tolerance.
+        assert!(
+            (a.2 / body_mass - 1.0).abs() < 0.01,
+            "rmass {} vs body {body_mass}",
+            a.2
+        );
+        assert!(a.2 > 1.5 * sphere_mass);
+        dv = dv.max((a.1 - b.1).abs());
+    }
+    let sum = |v: &[(u64, f64, f64)]| v.iter().map(|r| r.1).sum::<f64>();
+    eprintln!(
+        "rmass {:.6e} kg (body union {body_mass:.6e}, one sphere {sphere_mass:.6e}); \
+         max |vx inside − vx across| = {dv:.3e} m/s; Σvx {:.12} / {:.12} m/s",
+        inside[0].2,
+        sum(&inside),
+        sum(&across)
+    );
+    // The bodies collided (body 2 = ids 3, 4 moves) and the damping did work (not elastic).
+    assert!(inside[2].1 > 1.0 && inside[0].1 > 1.0, "{inside:?}");
+    // Momentum conserved in both runs (equal masses: Σvx = 2·5 m/s; the sub-spheres'
+    // vx sum to 2 v_c per body only up to ω × (offset of LIGGGHTS' Monte Carlo centre of
+    // mass): 1e-4 relative), and the two runs agree. A damping m*(M, m_sub) on one side
+    // would give the two bodies unequal damping impulses (γ_n ∝ √m*: 18 % apart), far
+    // outside both bounds.
+    assert!((sum(&inside) - 10.0).abs() < 1e-3 && (sum(&across) - 10.0).abs() < 1e-3);
+    assert!(dv < 1e-6 * 5.0, "inside {inside:?} across {across:?}");
+}
