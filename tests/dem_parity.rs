@@ -665,10 +665,51 @@ fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
     }
 }
 
-/// One run of the ghost-mass check: two 2-sphere `fix multisphere` bodies, body 1 driven
-/// at 5 m/s along x into body 2 at rest, body centres at `x1_um`, `x2_um` in a 100 µm
-/// periodic box. Returns the sub-spheres' (id, vx, mass) at the end, sorted by id.
-fn two_clump_collision(exe: &std::path::Path, x1_um: f64, x2_um: f64) -> Vec<(u64, f64, f64)> {
+/// The 2-sphere body of the ghost-mass check: spheres of radius 5 µm at x = ∓4 µm.
+const GHOST_R: f64 = 5e-6;
+const GHOST_C: f64 = 4e-6;
+
+/// Volume and principal moments per unit density (x = symmetry axis) of the union of
+/// the two spheres, by slices along x (1e5 discs: πρ² dx, Ixx += ½ρ² dV, Iyy += (¼ρ² + x²) dV).
+fn ghost_union_volume_inertia() -> (f64, [f64; 3]) {
+    let (n, lo) = (100_000, -(GHOST_C + GHOST_R));
+    let dx = -2.0 * lo / n as f64;
+    let (mut v, mut ixx, mut iyy) = (0.0, 0.0, 0.0);
+    for k in 0..n {
+        let x = lo + (k as f64 + 0.5) * dx;
+        let d = (x.abs() - GHOST_C).abs().min(x.abs() + GHOST_C);
+        let rho2 = (GHOST_R * GHOST_R - d * d).max(0.0);
+        let dv = std::f64::consts::PI * rho2 * dx;
+        v += dv;
+        ixx += 0.5 * rho2 * dv;
+        iyy += (0.25 * rho2 + x * x) * dv;
+    }
+    (v, [ixx, iyy, iyy])
+}
+
+/// Sub-sphere rows (id, x, y, z, vx, vy, vz, mass) of a dump frame, sorted by id.
+fn ghost_rows(f: &calsim::io::liggghts_dump::DumpFrame) -> Vec<[f64; 8]> {
+    let cols: Vec<usize> = ["id", "x", "y", "z", "vx", "vy", "vz", "mass"]
+        .iter()
+        .map(|c| f.column(c).unwrap())
+        .collect();
+    let mut rows: Vec<[f64; 8]> = (0..f.n_atoms())
+        .map(|r| std::array::from_fn(|k| f.get(r, cols[k])))
+        .collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    rows
+}
+
+/// One LIGGGHTS run of the ghost-mass check: two 2-sphere `fix multisphere` bodies
+/// (mass and inertia given: the union's), body 1 driven at 5 m/s along x into body 2 at
+/// rest, body centres at `x1_um`, `x2_um` in a 100 µm periodic box, 150 000 steps of
+/// 2e-11 s after the insertion step. Returns the sub-spheres after insertion and at the end.
+fn two_clump_collision(
+    exe: &std::path::Path,
+    lp: &LiggghtsParams,
+    x1_um: f64,
+    x2_um: f64,
+) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
     let dir = tempfile::tempdir().unwrap();
     // materials.in (the decks' `edinburgh` contacts and switches) comes with the golden deck.
     let g = GoldenParams {
@@ -680,7 +721,9 @@ fn two_clump_collision(exe: &std::path::Path, x1_um: f64, x2_um: f64) -> Vec<(u6
         unload_steps: 1,
         dump_every: 1,
     };
-    deck::write_golden(&LiggghtsParams::defaults(), &g, dir.path()).unwrap();
+    deck::write_golden(lp, &g, dir.path()).unwrap();
+    let rho = lp.particle.density_kg_m3;
+    let (v, i) = ghost_union_volume_inertia();
     // Insertion regions 10 µm either side of each centre; the seeds are the same in every
     // run, so the random offsets are too and the runs differ by a translation only.
     let region = |x: f64| {
@@ -690,13 +733,20 @@ fn two_clump_collision(exe: &std::path::Path, x1_um: f64, x2_um: f64) -> Vec<(u6
             (x + 10.0) * 1e-6
         )
     };
+    let dump = |file: &str| {
+        format!(
+            "write_dump all custom {file} id x y z vx vy vz mass modify format \
+             \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n"
+        )
+    };
     let deck = format!(
         "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\n\
          communicate single vel yes\nunits si\nhard_particles yes\n\
          region domain block 0 1e-4 0 1e-4 0 1e-4 units box\ncreate_box 3 domain\n\
          neighbor 5e-7 bin\nneigh_modify delay 0\ninclude materials.in\ntimestep 2e-11\n\
-         fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant 4.74e3 \
-         volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -4e-6 0 0 5e-6 4e-6 0 0 5e-6 type 1\n\
+         fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant {rho:e} \
+         volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -{c:e} 0 0 {r:e} {c:e} 0 0 {r:e} \
+         type 1 mass {m:e} inertia_tensor {ixx:e} 0 0 {iyy:e} 0 {iyy:e} use_density\n\
          fix pdd all particledistribution/discrete/numberbased 15485863 1 pts1 1.0\n\
          fix ms all multisphere\n\
          region r1 block {} units box volume_limit 1e-30\n\
@@ -705,81 +755,132 @@ fn two_clump_collision(exe: &std::path::Path, x1_um: f64, x2_um: f64) -> Vec<(u6
          overlapcheck yes all_in yes vel constant 5 0 0 particles_in_region 1 region r1\n\
          fix ins2 all insert/pack seed 49979687 distributiontemplate pdd insert_every once \
          overlapcheck yes all_in yes vel constant 0 0 0 particles_in_region 1 region r2\n\
-         run 1\nrun 150000\n\
-         write_dump all custom end.dump id vx mass modify format \"%d %.17g %.17g\"\n",
+         run 1\n{}run 150000\n{}",
         region(x1_um),
-        region(x2_um)
+        region(x2_um),
+        dump("start.dump"),
+        dump("end.dump"),
+        c = GHOST_C,
+        r = GHOST_R,
+        m = rho * v,
+        ixx = rho * i[0],
+        iyy = rho * i[1],
     );
     std::fs::write(dir.path().join("in.ghost"), deck).unwrap();
     let cmd =
         ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.ghost"]);
     runner::run(&cmd, &mut |_| {}).unwrap();
-    let f = read_dump(&dir.path().join("end.dump"))
-        .unwrap()
-        .pop()
-        .unwrap();
-    let (ci, cv, cm) = (
-        f.column("id").unwrap(),
-        f.column("vx").unwrap(),
-        f.column("mass").unwrap(),
-    );
-    let mut rows: Vec<(u64, f64, f64)> = (0..f.n_atoms())
-        .map(|r| (f.get(r, ci) as u64, f.get(r, cv), f.get(r, cm)))
-        .collect();
-    rows.sort_by_key(|r| r.0);
-    rows
+    let read = |f: &str| ghost_rows(&read_dump(&dir.path().join(f)).unwrap().pop().unwrap());
+    (read("start.dump"), read("end.dump"))
+}
+
+/// The native compat engine on the same collision, from LIGGGHTS' state after insertion
+/// (`start`: body centre = mean of its two sub-spheres, no spin), 150 000 steps.
+/// Returns each sub-sphere's vx at the end.
+fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> Vec<f64> {
+    use calsim::dem::bodies::Template;
+    use calsim::dem::system::System;
+    let mut p = calsim::dem::DemParams::from_case(case);
+    p.gravity_m_s2 = 0.0;
+    p.box_side_m = 100e-6;
+    assert!(p.liggghts_compat && !p.bonds.enabled);
+    let (v, i) = ghost_union_volume_inertia();
+    let t = Template {
+        spheres: vec![
+            ([-GHOST_C, 0.0, 0.0], GHOST_R),
+            ([GHOST_C, 0.0, 0.0], GHOST_R),
+        ],
+        volume_m3: v,
+        inertia_per_density_m5: i,
+        semi_axes_m: [GHOST_C + GHOST_R, GHOST_R, GHOST_R],
+        bounding_radius_m: GHOST_C + GHOST_R,
+        clump: true,
+    };
+    let mut sys = System::new(&p, 2e-11, 1e-4);
+    sys.gravity = 0.0;
+    sys.set_skin(5e-7);
+    for b in start.chunks(2) {
+        let mid = |k: usize| 0.5 * (b[0][k] + b[1][k]);
+        // Sub-sphere 2 may sit across the boundary from sub-sphere 1: unwrap it first.
+        let dx = b[1][1] - b[0][1];
+        let x = b[0][1] + 0.5 * (dx - 1e-4 * (dx / 1e-4).round());
+        sys.add_body(
+            &t,
+            [x, mid(2), mid(3)],
+            [1.0, 0.0, 0.0, 0.0],
+            [mid(4), mid(5), mid(6)],
+            [0.0; 3],
+        );
+    }
+    for _ in 0..150_000 {
+        sys.step();
+    }
+    sys.bodies.avel.iter().map(|a| a[0]).collect()
 }
 
 /// Parity 6c: LIGGGHTS 3.8 damps a clump contact across the periodic x boundary (through
-/// a ghost image) exactly as one inside the box, and every `fix multisphere` sub-sphere
-/// carries its body's mass as `rmass`. So `pair_gran`'s int cast of the ghost
-/// `mass_rigid` (`src/pair_gran.cpp`, `unpack_comm`) plays no part: that array is filled
-/// only under a `fix rigid`, which the decks do not use, and the fallback `rmass` is
-/// the body mass anyway. The native compat m* = M_i M_j / (M_i + M_j) is what LIGGGHTS
-/// uses on both sides of such a contact.
+/// a ghost image) exactly as one inside the box, every `fix multisphere` sub-sphere
+/// carries its body's mass as `rmass`, and the native compat engine gives the same
+/// collision. So `pair_gran`'s int cast of the ghost `mass_rigid` (`src/pair_gran.cpp`,
+/// `unpack_comm`) plays no part: that array is filled only under a `fix rigid`, which the
+/// decks do not use, and the fallback `rmass` is the body mass anyway. The native compat
+/// m* = M_i M_j / (M_i + M_j) is what LIGGGHTS uses on both sides of such a contact.
 #[test]
 fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
     let name = "liggghts_clump_contact_across_periodic_boundary_matches_interior";
     let Some(exe) = tools::require_or_skip("liggghts", name) else {
         return;
     };
+    let case = ellipsoid_case();
+    let lp = LiggghtsParams::from_case(&case).unwrap();
     // Interior: the touching sub-spheres meet near x = 42.5 µm. Across the boundary:
     // body 1 at 87.5 µm, body 2 at 12.5 µm; they meet at x = 100 µm ≡ 0 through ghosts.
-    let inside = two_clump_collision(&exe, 30.0, 55.0);
-    let across = two_clump_collision(&exe, 87.5, 12.5);
+    let (start_in, inside) = two_clump_collision(&exe, &lp, 30.0, 55.0);
+    let (start_across, across) = two_clump_collision(&exe, &lp, 87.5, 12.5);
     assert_eq!(inside.len(), 4);
-    // Body mass of the 2-sphere union (radius 5 µm, centres 8 µm apart), ρ = 4740 kg/m³.
-    let (r, h) = (5e-6f64, 1e-6f64); // cap height on each side of the lens: r − 4 µm
-    let cap = std::f64::consts::PI * h * h * (3.0 * r - h) / 3.0;
-    let body_mass = 4740.0 * (2.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) - 2.0 * cap);
-    let sphere_mass = 4740.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let rho = lp.particle.density_kg_m3;
+    let body_mass = rho * ghost_union_volume_inertia().0;
+    let sphere_mass = rho * 4.0 / 3.0 * std::f64::consts::PI * GHOST_R.powi(3);
     let mut dv = 0.0f64;
     for (a, b) in inside.iter().zip(&across) {
-        assert_eq!(a.0, b.0);
-        // LIGGGHTS estimates the union volume by Monte Carlo: 1 % tolerance.
+        assert_eq!(a[0], b[0]);
         assert!(
-            (a.2 / body_mass - 1.0).abs() < 0.01,
+            (a[7] / body_mass - 1.0).abs() < 1e-12,
             "rmass {} vs body {body_mass}",
-            a.2
+            a[7]
         );
-        assert!(a.2 > 1.5 * sphere_mass);
-        dv = dv.max((a.1 - b.1).abs());
+        dv = dv.max((a[4] - b[4]).abs());
     }
-    let sum = |v: &[(u64, f64, f64)]| v.iter().map(|r| r.1).sum::<f64>();
+    let sum = |v: &[[f64; 8]]| v.iter().map(|r| r[4]).sum::<f64>();
+    let native_in = native_two_clump_collision(&case, &start_in);
+    let native_across = native_two_clump_collision(&case, &start_across);
+    let dn = |n: &[f64], l: &[[f64; 8]]| {
+        n.iter()
+            .zip(l)
+            .map(|(a, b)| (a - b[4]).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (dn_in, dn_across) = (dn(&native_in, &inside), dn(&native_across, &across));
     eprintln!(
-        "rmass {:.6e} kg (body union {body_mass:.6e}, one sphere {sphere_mass:.6e}); \
-         max |vx inside − vx across| = {dv:.3e} m/s; Σvx {:.12} / {:.12} m/s",
-        inside[0].2,
+        "rmass {:.6e} kg (body {body_mass:.6e}, one sphere {sphere_mass:.6e}); LIGGGHTS \
+         max |vx inside − vx across| = {dv:.3e} m/s, Σvx {:.12} / {:.12} m/s; \
+         native − LIGGGHTS max |Δvx| {dn_in:.3e} (inside) / {dn_across:.3e} (across) m/s\n\
+         vx LIGGGHTS inside {:?}\nvx native inside {native_in:?}",
+        inside[0][7],
         sum(&inside),
-        sum(&across)
+        sum(&across),
+        inside.iter().map(|r| r[4]).collect::<Vec<_>>(),
     );
-    // The bodies collided (body 2 = ids 3, 4 moves) and the damping did work (not elastic).
-    assert!(inside[2].1 > 1.0 && inside[0].1 > 1.0, "{inside:?}");
-    // Momentum conserved in both runs (equal masses: Σvx = 2·5 m/s; the sub-spheres'
-    // vx sum to 2 v_c per body only up to ω × (offset of LIGGGHTS' Monte Carlo centre of
-    // mass): 1e-4 relative), and the two runs agree. A damping m*(M, m_sub) on one side
-    // would give the two bodies unequal damping impulses (γ_n ∝ √m*: 18 % apart), far
-    // outside both bounds.
-    assert!((sum(&inside) - 10.0).abs() < 1e-3 && (sum(&across) - 10.0).abs() < 1e-3);
+    // The bodies collided (body 2 = ids 3, 4 moves).
+    assert!(inside[2][4] > 1.0 && inside[0][4] > 1.0, "{inside:?}");
+    // Momentum conserved in both runs (equal masses, symmetric bodies: Σvx = 2·5 m/s), and
+    // the two runs agree. A damping m*(M, m_sub) on one side would give the two bodies
+    // unequal damping impulses (γ_n ∝ √m*: 18 % apart), far outside both bounds.
+    assert!((sum(&inside) - 10.0).abs() < 1e-6 && (sum(&across) - 10.0).abs() < 1e-6);
     assert!(dv < 1e-6 * 5.0, "inside {inside:?} across {across:?}");
+    // The native compat engine, same start state: 1e-6 of the impact speed.
+    assert!(
+        dn_in.max(dn_across) < 1e-6 * 5.0,
+        "native {native_in:?} / {native_across:?}"
+    );
 }
