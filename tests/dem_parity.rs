@@ -776,8 +776,8 @@ fn two_clump_collision(
 
 /// The native compat engine on the same collision, from LIGGGHTS' state after insertion
 /// (`start`: body centre = mean of its two sub-spheres, no spin), 150 000 steps.
-/// Returns each sub-sphere's vx at the end.
-fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> Vec<f64> {
+/// Returns each sub-sphere's velocity at the end.
+fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> Vec<[f64; 3]> {
     use calsim::dem::bodies::Template;
     use calsim::dem::system::System;
     let mut p = calsim::dem::DemParams::from_case(case);
@@ -815,7 +815,7 @@ fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> 
     for _ in 0..150_000 {
         sys.step();
     }
-    sys.bodies.avel.iter().map(|a| a[0]).collect()
+    sys.bodies.avel.clone()
 }
 
 /// Parity 6c: LIGGGHTS 3.8 damps a clump contact across the periodic x boundary (through
@@ -849,27 +849,29 @@ fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
             "rmass {} vs body {body_mass}",
             a[7]
         );
-        dv = dv.max((a[4] - b[4]).abs());
+        dv = (4..7).map(|k| (a[k] - b[k]).abs()).fold(dv, f64::max);
     }
     let sum = |v: &[[f64; 8]]| v.iter().map(|r| r[4]).sum::<f64>();
     let native_in = native_two_clump_collision(&case, &start_in);
     let native_across = native_two_clump_collision(&case, &start_across);
-    let dn = |n: &[f64], l: &[[f64; 8]]| {
+    // Largest velocity-component difference (x: the impact; y, z: the tangential and
+    // rolling response to the oblique offsets of the insertion).
+    let dn = |n: &[[f64; 3]], l: &[[f64; 8]]| {
         n.iter()
             .zip(l)
-            .map(|(a, b)| (a - b[4]).abs())
+            .flat_map(|(a, b)| (0..3).map(move |k| (a[k] - b[4 + k]).abs()))
             .fold(0.0f64, f64::max)
     };
     let (dn_in, dn_across) = (dn(&native_in, &inside), dn(&native_across, &across));
     eprintln!(
         "rmass {:.6e} kg (body {body_mass:.6e}, one sphere {sphere_mass:.6e}); LIGGGHTS \
-         max |vx inside − vx across| = {dv:.3e} m/s, Σvx {:.12} / {:.12} m/s; \
-         native − LIGGGHTS max |Δvx| {dn_in:.3e} (inside) / {dn_across:.3e} (across) m/s\n\
-         vx LIGGGHTS inside {:?}\nvx native inside {native_in:?}",
+         max |v inside − v across| (any component) = {dv:.3e} m/s, Σvx {:.12} / {:.12} m/s; \
+         native − LIGGGHTS max |Δv| (any component) {dn_in:.3e} (inside) / {dn_across:.3e} (across) m/s\n\
+         v LIGGGHTS inside {:?}\nv native inside {native_in:?}",
         inside[0][7],
         sum(&inside),
         sum(&across),
-        inside.iter().map(|r| r[4]).collect::<Vec<_>>(),
+        inside.iter().map(|r| [r[4], r[5], r[6]]).collect::<Vec<_>>(),
     );
     // The bodies collided (body 2 = ids 3, 4 moves).
     assert!(inside[2][4] > 1.0 && inside[0][4] > 1.0, "{inside:?}");
