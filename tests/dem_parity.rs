@@ -886,3 +886,126 @@ fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
         "native {native_in:?} / {native_across:?}"
     );
 }
+
+/// LIGGGHTS run of the wall check: one 2-sphere body (as the ghost-mass check) dropped
+/// at (1, 0, −5) m/s onto the fixed bottom mesh plate (aluminium, type 2) in a
+/// 200 µm periodic box, 150 000 steps of 2e-11 s. Sub-spheres after insertion and at the end.
+fn clump_on_plate(exe: &std::path::Path, lp: &LiggghtsParams) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
+    let dir = tempfile::tempdir().unwrap();
+    let g = GoldenParams {
+        diameter_1_m: 10e-6,
+        diameter_2_m: 10e-6,
+        gap_m: 1e-9,
+        speed_m_s: 0.01,
+        load_steps: 1,
+        unload_steps: 1,
+        dump_every: 1,
+    };
+    deck::write_golden(lp, &g, dir.path()).unwrap();
+    std::fs::write(
+        dir.path().join("bottom.stl"),
+        deck::plate_stl("bottom", 0.0, 0.0, 2e-4, 0.0),
+    )
+    .unwrap();
+    let rho = lp.particle.density_kg_m3;
+    let (v, i) = ghost_union_volume_inertia();
+    let dump = |file: &str| {
+        format!(
+            "write_dump all custom {file} id x y z vx vy vz mass modify format \
+             \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n"
+        )
+    };
+    let deck = format!(
+        "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\n\
+         communicate single vel yes\nunits si\nhard_particles yes\n\
+         region domain block 0 2e-4 0 2e-4 -1e-5 1e-4 units box\ncreate_box 3 domain\n\
+         neighbor 5e-7 bin\nneigh_modify delay 0\ninclude materials.in\ntimestep 2e-11\n\
+         fix bottom all mesh/surface file bottom.stl type 2\n\
+         fix wall all wall/gran model edinburgh tangential history rolling_friction cdt \
+         mesh n_meshes 1 meshes bottom {sw}\n\
+         fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant {rho:e} \
+         volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -{c:e} 0 0 {r:e} {c:e} 0 0 {r:e} \
+         type 1 mass {m:e} inertia_tensor {ixx:e} 0 0 {iyy:e} 0 {iyy:e} use_density\n\
+         fix pdd all particledistribution/discrete/numberbased 15485863 1 pts1 1.0\n\
+         fix ms all multisphere\n\
+         region r1 block 90e-6 110e-6 90e-6 110e-6 -3e-6 21e-6 units box volume_limit 1e-30\n\
+         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 1 0 -5 particles_in_region 1 region r1\n\
+         run 1\n{}run 150000\n{}",
+        dump("start.dump"),
+        dump("end.dump"),
+        sw = deck::switches(lp),
+        c = GHOST_C,
+        r = GHOST_R,
+        m = rho * v,
+        ixx = rho * i[0],
+        iyy = rho * i[1],
+    );
+    std::fs::write(dir.path().join("in.plate"), deck).unwrap();
+    let cmd =
+        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.plate"]);
+    runner::run(&cmd, &mut |_| {}).unwrap();
+    let read = |f: &str| ghost_rows(&read_dump(&dir.path().join(f)).unwrap().pop().unwrap());
+    (read("start.dump"), read("end.dump"))
+}
+
+/// Parity 6c, the plate side of a clump: the body of the ghost-mass check dropped onto
+/// LIGGGHTS' bottom mesh plate and onto the native bottom plate from the same start state.
+/// Both damp with the body mass (`fix_wall_gran_base.h`: `rmass`, no `fix rigid`), so the
+/// rebound (heavily over-damped: vz ≈ 2.3e-3 m/s after an impact at 5 m/s) must agree.
+#[test]
+fn clump_on_plate_native_matches_liggghts() {
+    let Some(exe) = tools::require_or_skip("liggghts", "clump_on_plate_native_matches_liggghts")
+    else {
+        return;
+    };
+    let case = ellipsoid_case();
+    let lp = LiggghtsParams::from_case(&case).unwrap();
+    let (start, end) = clump_on_plate(&exe, &lp);
+    use calsim::dem::bodies::Template;
+    use calsim::dem::system::System;
+    let mut p = calsim::dem::DemParams::from_case(&case);
+    p.gravity_m_s2 = 0.0;
+    p.box_side_m = 200e-6;
+    let (v, i) = ghost_union_volume_inertia();
+    let t = Template {
+        spheres: vec![
+            ([-GHOST_C, 0.0, 0.0], GHOST_R),
+            ([GHOST_C, 0.0, 0.0], GHOST_R),
+        ],
+        volume_m3: v,
+        inertia_per_density_m5: i,
+        semi_axes_m: [GHOST_C + GHOST_R, GHOST_R, GHOST_R],
+        bounding_radius_m: GHOST_C + GHOST_R,
+        clump: true,
+    };
+    let mut sys = System::new(&p, 2e-11, 1.0);
+    sys.gravity = 0.0;
+    sys.set_skin(5e-7);
+    let mid = |k: usize| 0.5 * (start[0][k] + start[1][k]);
+    sys.add_body(
+        &t,
+        [mid(1), mid(2), mid(3)],
+        [1.0, 0.0, 0.0, 0.0],
+        [mid(4), mid(5), mid(6)],
+        [0.0; 3],
+    );
+    for _ in 0..150_000 {
+        sys.step();
+    }
+    let mut d = 0.0f64;
+    for (a, b) in sys.bodies.avel.iter().zip(&end) {
+        for k in 0..3 {
+            d = d.max((a[k] - b[4 + k]).abs());
+        }
+    }
+    eprintln!(
+        "start z {:e}; LIGGGHTS end v {:?}\nnative end v {:?}\nmax |Δv| {d:e} m/s",
+        mid(3),
+        end.iter().map(|r| [r[4], r[5], r[6]]).collect::<Vec<_>>(),
+        sys.bodies.avel
+    );
+    assert!(end[0][6] > 0.0, "the body bounced: {end:?}");
+    // 1e-6 of the impact speed: 0.2 % of the rebound speed (a wrong m* changes it by O(1)).
+    assert!(d < 1e-6 * 5.0, "max |Δv| {d:e} m/s");
+}
