@@ -7,22 +7,10 @@ use calsim::engine::openfoam::OpenFoamSolver;
 use calsim::engine::tools;
 use calsim::flow::NativeStokes;
 use calsim::metrics::transport::{transport_direction, TransportOptions};
-use calsim::model::{Axis, FlowSolver, VoxelGrid};
-use std::f64::consts::PI;
+use calsim::model::{Axis, FlowSolver};
 
-fn sc_array(n: usize, c: f64, h: f64) -> (VoxelGrid, f64) {
-    let a = (3.0 * c / (4.0 * PI)).cbrt() * n as f64;
-    let mut g = VoxelGrid::new_pore([n, n, n], h);
-    let m = n as f64 / 2.0;
-    for idx in 0..g.len() {
-        let [i, j, k] = g.coords(idx);
-        let d2 = (i as f64 + 0.5 - m).powi(2)
-            + (j as f64 + 0.5 - m).powi(2)
-            + (k as f64 + 0.5 - m).powi(2);
-        g.solid[idx] = d2 <= a * a;
-    }
-    (g, a * h)
-}
+mod common;
+use common::flow::sc_array;
 
 #[test]
 #[ignore]

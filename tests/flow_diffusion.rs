@@ -6,7 +6,9 @@ use calsim::flow::{
     effective_diffusivity, tortuosity_factor, tortuosity_factor_default, DiffusionParams, SideWalls,
 };
 use calsim::model::{Axis, VoxelGrid};
-use std::f64::consts::PI;
+
+mod common;
+use common::flow::sc_array;
 
 fn params(side: SideWalls) -> DiffusionParams {
     DiffusionParams {
@@ -96,25 +98,11 @@ fn layered_media_match_series_and_parallel_values() {
     }
 }
 
-fn sc_array(n: usize, c: f64) -> VoxelGrid {
-    let a = (3.0 * c / (4.0 * PI)).cbrt() * n as f64;
-    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
-    let m = n as f64 / 2.0;
-    for idx in 0..g.len() {
-        let [i, j, k] = g.coords(idx);
-        let d2 = (i as f64 + 0.5 - m).powi(2)
-            + (j as f64 + 0.5 - m).powi(2)
-            + (k as f64 + 0.5 - m).powi(2);
-        g.solid[idx] = d2 <= a * a;
-    }
-    g
-}
-
 /// TauFactor 1.2.1 gives τ = 1.1246 on the SC array c = 0.216, N = 48 (shared/notes/peers.md,
 /// same end convention). Both side-wall conventions agree on this mirror-symmetric cell.
 #[test]
 fn sc_array_matches_taufactor_and_is_direction_independent() {
-    let g = sc_array(48, 0.216);
+    let (g, _) = sc_array(48, 0.216, 1e-6);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     let nf = tortuosity_factor(&g, &fluid, Axis::X, &params(SideWalls::NoFlux)).unwrap();
     let per = tortuosity_factor(&g, &fluid, Axis::Z, &params(SideWalls::Periodic)).unwrap();

@@ -12,6 +12,9 @@ use calsim::flow::{
 use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolver, VoxelGrid};
 use std::time::Instant;
 
+mod common;
+use common::flow::sc_array;
+
 /// CPU seconds (user + system, all threads) of this process so far: robust against a loaded
 /// machine, unlike wall time.
 fn cpu_seconds() -> f64 {
@@ -57,25 +60,6 @@ fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
                         solid += 1;
                     }
                 }
-            }
-        }
-    }
-    g
-}
-
-/// One sphere of solid fraction `c` centred in an N³ periodic cell (as in tests/flow_stokes.rs).
-fn sc_array(n: usize, c: f64) -> VoxelGrid {
-    let a = (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * n as f64;
-    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
-    let m = n as f64 / 2.0;
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let d2 = (i as f64 + 0.5 - m).powi(2)
-                    + (j as f64 + 0.5 - m).powi(2)
-                    + (k as f64 + 0.5 - m).powi(2);
-                let idx = g.index(i, j, k);
-                g.solid[idx] = d2 <= a * a;
             }
         }
     }
@@ -157,7 +141,7 @@ fn random_sphere_image_all_directions() {
         .ok()
         .and_then(|v| v.parse::<f64>().ok())
     {
-        Some(c) => sc_array(n, c),
+        Some(c) => sc_array(n, c, 1e-6).0,
         None => random_spheres(n, n as f64 / 20.0, 0.5, 42),
     };
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();

@@ -3,52 +3,11 @@
 //! from the `#[ignore]`d `zick_homsy_convergence_table` (run by hand, see the docs).
 
 use calsim::flow::{darcy_permeability, NativeStokes, StokesParams};
-use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowRequest, FlowSolver, VoxelGrid};
+use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowSolver, VoxelGrid};
 use std::f64::consts::{FRAC_PI_6, PI};
 
-const MU: f64 = 3.2e-3;
-const RHO: f64 = 1300.0;
-
-fn request<'a>(
-    grid: &'a VoxelGrid,
-    fluid: &'a [bool],
-    dir: Axis,
-    bc: BoundaryKind,
-    threads: usize,
-) -> FlowRequest<'a> {
-    FlowRequest {
-        grid,
-        fluid,
-        direction: dir,
-        boundary: bc,
-        reservoir_voxels: 4,
-        viscosity_pa_s: MU,
-        density_kg_m3: RHO,
-        reynolds: 1e-3,
-        workdir: None,
-        log_dir: None,
-        threads,
-    }
-}
-
-/// One sphere of solid fraction `c` centred in an N³ periodic cell (simple cubic array).
-fn sc_array(n: usize, c: f64, h: f64) -> (VoxelGrid, f64) {
-    let a = (3.0 * c / (4.0 * PI)).cbrt() * n as f64;
-    let mut g = VoxelGrid::new_pore([n, n, n], h);
-    let m = n as f64 / 2.0;
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let d2 = (i as f64 + 0.5 - m).powi(2)
-                    + (j as f64 + 0.5 - m).powi(2)
-                    + (k as f64 + 0.5 - m).powi(2);
-                let idx = g.index(i, j, k);
-                g.solid[idx] = d2 <= a * a;
-            }
-        }
-    }
-    (g, a * h)
-}
+mod common;
+use common::flow::{request, sc_array, MU, RHO};
 
 /// CPU seconds (user + system, all threads) of this process so far: robust against a loaded
 /// machine, unlike wall time.

@@ -4,53 +4,11 @@
 //! of docs/validation.md ("Sub-voxel walls") come from the `#[ignore]`d tests here.
 
 use calsim::flow::{darcy_permeability, NativeStokes, SolidSurfaces, StokesParams};
-use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid};
-use std::f64::consts::{FRAC_PI_6, PI};
+use calsim::model::{Axis, BoundaryKind, FlowSolveInfo, FlowSolver, VoxelGrid};
+use std::f64::consts::FRAC_PI_6;
 
-const MU: f64 = 3.2e-3;
-const RHO: f64 = 1300.0;
-
-fn request<'a>(
-    grid: &'a VoxelGrid,
-    fluid: &'a [bool],
-    dir: Axis,
-    bc: BoundaryKind,
-    threads: usize,
-) -> FlowRequest<'a> {
-    FlowRequest {
-        grid,
-        fluid,
-        direction: dir,
-        boundary: bc,
-        reservoir_voxels: 4,
-        viscosity_pa_s: MU,
-        density_kg_m3: RHO,
-        reynolds: 1e-3,
-        workdir: None,
-        log_dir: None,
-        threads,
-    }
-}
-
-/// One sphere of solid fraction `c` centred in an N³ periodic cell (simple cubic array), the
-/// voxel solid when its centre is inside; returns the grid and the sphere (centre, radius) in m.
-fn sc_array(n: usize, c: f64, h: f64) -> (VoxelGrid, ([f64; 3], f64)) {
-    let a = (3.0 * c / (4.0 * PI)).cbrt() * n as f64;
-    let mut g = VoxelGrid::new_pore([n, n, n], h);
-    let m = n as f64 / 2.0;
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let d2 = (i as f64 + 0.5 - m).powi(2)
-                    + (j as f64 + 0.5 - m).powi(2)
-                    + (k as f64 + 0.5 - m).powi(2);
-                let idx = g.index(i, j, k);
-                g.solid[idx] = d2 <= a * a;
-            }
-        }
-    }
-    (g, ([m * h; 3], a * h))
-}
+mod common;
+use common::flow::{request, sc_array};
 
 /// CPU seconds (user + system, all threads) of this process so far.
 fn cpu_seconds() -> f64 {
@@ -68,9 +26,15 @@ struct ZhRun {
 }
 
 /// Zick & Homsy dimensionless drag K = 2a²/(9 c k) along x, staircase or sub-voxel walls.
+/// The Zick & Homsy cell and its sphere (centre, radius) in m.
+fn sc_array_sphere(n: usize, c: f64, h: f64) -> (VoxelGrid, ([f64; 3], f64)) {
+    let (g, a) = sc_array(n, c, h);
+    (g, ([0.5 * n as f64 * h; 3], a))
+}
+
 fn zick_homsy(n: usize, c: f64, subvoxel: bool, params: StokesParams, threads: usize) -> ZhRun {
     let h = 1e-6;
-    let (g, sphere) = sc_array(n, c, h);
+    let (g, sphere) = sc_array_sphere(n, c, h);
     let a = sphere.1;
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     let mut solver = NativeStokes::new(params);
@@ -366,7 +330,7 @@ fn random_packing_bit_identical_threads_and_iterations() {
 /// Surfaces of another grid are a usage error, not a panic.
 #[test]
 fn surfaces_of_another_grid_are_rejected() {
-    let (g, sphere) = sc_array(8, 0.216, 1e-6);
+    let (g, sphere) = sc_array_sphere(8, 0.216, 1e-6);
     let other = VoxelGrid::new_pore([8, 8, 9], 1e-6);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     let solver = NativeStokes::default().with_surfaces(SolidSurfaces::from_spheres(
@@ -500,8 +464,6 @@ fn demo_packing_staircase_vs_subvoxel() {
         }
     }
 }
-
-mod common;
 
 /// `calsim init` writes the `subvoxel` key; `calsim run` with `[flow] subvoxel = true` solves
 /// the native flow stage with the packing's surfaces (recorded in transport.json), and

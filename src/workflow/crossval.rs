@@ -455,24 +455,10 @@ fn dem_like_for_like(
     let (spread_line, spread) = self_spread(&native_rd, &ll, &settled, &native)?;
     let mut info = vec![spread_line];
     if dem_engine == DemEngine::Native && (case.bonds.enabled || !case.contact.liggghts_compat) {
-        let own = dem_inputs_of("native", &run_dir.root)?;
-        let p: Vec<String> = own
-            .degrees
-            .iter()
-            .filter_map(|d| {
-                d.top_pressure_pa
-                    .map(|p| format!("{} %: {p:.4e} Pa", format_degree(d.degree_pct)))
-            })
-            .collect();
         info.push(format!(
-            "dem: the run's own native DEM (bonds {}, {} contacts) is a different model from LIGGGHTS' and is shown only: top pressure {}",
-            if case.bonds.enabled { "on" } else { "off" },
-            if case.contact.liggghts_compat {
-                "liggghts_compat"
-            } else {
-                "seed"
-            },
-            p.join(", ")
+            "dem: the run's own native DEM ({}) is a different model from LIGGGHTS' and is shown only: top pressure {}",
+            own_model(case),
+            own_pressures(run_dir)?
         ));
     }
     let mut table = compare(&native, &liggghts, tol);
@@ -526,29 +512,40 @@ fn dem_clumps_like_for_like(
         spread_line,
     ];
     if dem_engine == DemEngine::Native {
-        let own = dem_inputs_of("native", &run_dir.root)?;
-        let p: Vec<String> = own
-            .degrees
-            .iter()
-            .filter_map(|d| {
-                d.top_pressure_pa
-                    .map(|p| format!("{} %: {p:.4e} Pa", format_degree(d.degree_pct)))
-            })
-            .collect();
         info.push(format!(
-            "dem: the run's own native DEM settled a different bed (and ran bonds {}, {} contacts): shown only, top pressure {}",
-            if case.bonds.enabled { "on" } else { "off" },
-            if case.contact.liggghts_compat {
-                "liggghts_compat"
-            } else {
-                "seed"
-            },
-            p.join(", ")
+            "dem: the run's own native DEM settled a different bed (and ran {}): shown only, top pressure {}",
+            own_model(case),
+            own_pressures(run_dir)?
         ));
     }
     let mut table = compare(&native, &liggghts, tol);
     table.mark_self_spread("top_pressure_pa", &spread);
     Ok((table, info))
+}
+
+/// The model the run's own native DEM used ("bonds on, seed contacts").
+fn own_model(case: &Case) -> String {
+    let bonds = if case.bonds.enabled { "on" } else { "off" };
+    let contacts = if case.contact.liggghts_compat {
+        "liggghts_compat"
+    } else {
+        "seed"
+    };
+    format!("bonds {bonds}, {contacts} contacts")
+}
+
+/// The run's own DEM top pressure per degree, for the "shown only" line.
+fn own_pressures(run_dir: &RunDir) -> Result<String> {
+    let own = dem_inputs_of("native", &run_dir.root)?;
+    let p: Vec<String> = own
+        .degrees
+        .iter()
+        .filter_map(|d| {
+            d.top_pressure_pa
+                .map(|p| format!("{} %: {p:.4e} Pa", format_degree(d.degree_pct)))
+        })
+        .collect();
+    Ok(p.join(", "))
 }
 
 /// The DEM quantities of a run directory (porosity, top pressure, inclination).
