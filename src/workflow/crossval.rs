@@ -210,9 +210,7 @@ fn flow_side(
     );
     let mut staircase = case.clone();
     staircase.flow.subvoxel = false;
-    let text = crate::case::resolved::to_resolved_toml(&staircase)?;
-    super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
-    copy_file(&run_dir.plan(), &rd.plan())?;
+    start_side(&rd, &staircase, &run_dir.plan())?;
     copy_tree(&run_dir.dem(), &rd.dem())?;
     copy_tree(&run_dir.root.join("pore"), &rd.root.join("pore"))?;
     let opts = RunOptions {
@@ -311,63 +309,34 @@ pub fn like_for_like_case(case: &Case) -> Result<Case> {
     Ok(c)
 }
 
-/// Settle and calender with LIGGGHTS under `case` in the run directory `rd`
-/// (skipped when its manifest already records this case), then voxelise: the
-/// LIGGGHTS side of a clump bed, whose degree-0 packing the native side calenders.
-fn liggghts_full_side(rd: &RunDir, case: &Case, plan: &Path, quiet: bool) -> Result<()> {
+/// Write `case` as the resolved case of the side run directory `rd` and copy the
+/// main run's plan next to it.
+fn start_side(rd: &RunDir, case: &Case, plan: &Path) -> Result<()> {
     let text = crate::case::resolved::to_resolved_toml(case)?;
     super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
-    copy_file(plan, &rd.plan())?;
-    let inputs: BTreeMap<String, String> = [
-        ("settled".to_string(), "settled by liggghts".to_string()),
-        ("case".to_string(), hash_json(case)),
-    ]
-    .into();
-    let current = Manifest::read(&rd.dem()).is_some_and(|m| {
-        m.inputs == inputs || m.notes.iter().any(|n| n.contains(&hash_json(&inputs)))
-    });
-    if !current {
-        let _ = std::fs::remove_file(rd.dem().join(MANIFEST));
-        let out = engines::run_dem(DemEngine::Liggghts, case, rd, &mut |_, _| {})?;
-        super::run::write_dem_outputs(rd, &out)?;
-        let mut m = Manifest::new(
-            "dem",
-            "",
-            engines::dem_engine_name(DemEngine::Liggghts),
-            &out.engine_version,
-            inputs.clone(),
-        );
-        m.notes = out.notes;
-        m.notes.push(format!(
-            "crossval: settled and calendered a bed of the main run's case with LIGGGHTS for the native engine to calender (inputs {})",
-            hash_json(&inputs)
-        ));
-        m.write(&rd.dem())?;
-    }
-    let opts = RunOptions {
-        dem: Some(DemEngine::Liggghts),
-        stop_after: Some(Stage::Pore),
-        quiet,
-        ..RunOptions::default()
-    };
-    pore_only(rd, case, DemEngine::Liggghts, &opts)
+    copy_file(plan, &rd.plan())
 }
 
-/// Calender `settled` with `engine` under `case` in the run directory `rd`
-/// (skipped when its manifest already records these inputs), then voxelise.
-fn calender_side(
+/// Run the DEM stage of a side run directory `rd` with `engine` under `case`:
+/// calender `settled` (the main run's bed), or, when `settled` is `None`, settle and
+/// calender the engine's own bed (the LIGGGHTS side of a clump bed, whose degree-0
+/// packing the native side then calenders). Skipped when its manifest already
+/// records these inputs; then voxelise.
+fn dem_side(
     rd: &RunDir,
     case: &Case,
     engine: DemEngine,
-    settled: &Packing,
+    settled: Option<&Packing>,
     plan: &Path,
     quiet: bool,
 ) -> Result<()> {
-    let text = crate::case::resolved::to_resolved_toml(case)?;
-    super::manifest::write_atomic(&rd.resolved_case(), text.as_bytes())?;
-    copy_file(plan, &rd.plan())?;
+    start_side(rd, case, plan)?;
+    let settled_input = match settled {
+        Some(p) => hash_json(p),
+        None => format!("settled by {}", engines::dem_engine_name(engine)),
+    };
     let inputs: BTreeMap<String, String> = [
-        ("settled".to_string(), hash_json(settled)),
+        ("settled".to_string(), settled_input),
         ("case".to_string(), hash_json(case)),
     ]
     .into();
@@ -376,14 +345,17 @@ fn calender_side(
     });
     if !current {
         let _ = std::fs::remove_file(rd.dem().join(MANIFEST));
-        let out = engines::calender_dem_from(
-            engine,
-            case,
-            settled,
-            &rd.liggghts_dir(),
-            &rd.logs(),
-            &mut |_, _| {},
-        )?;
+        let out = match settled {
+            Some(p) => engines::calender_dem_from(
+                engine,
+                case,
+                p,
+                &rd.liggghts_dir(),
+                &rd.logs(),
+                &mut |_, _| {},
+            )?,
+            None => engines::run_dem(engine, case, rd, &mut |_, _| {})?,
+        };
         super::run::write_dem_outputs(rd, &out)?;
         let mut m = Manifest::new(
             "dem",
@@ -393,10 +365,15 @@ fn calender_side(
             inputs.clone(),
         );
         m.notes = out.notes;
-        m.notes.push(format!(
-            "crossval: calendered the settled bed of the main run (inputs {})",
-            hash_json(&inputs)
-        ));
+        let what = match settled {
+            Some(_) => "calendered the settled bed of the main run".to_string(),
+            None => format!(
+                "settled and calendered a bed of the main run's case with {} for the other engine to calender",
+                engines::dem_engine_name(engine)
+            ),
+        };
+        m.notes
+            .push(format!("crossval: {what} (inputs {})", hash_json(&inputs)));
         m.write(&rd.dem())?;
     }
     let opts = RunOptions {
@@ -427,11 +404,11 @@ fn dem_like_for_like(
     let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
     let settled: Packing = read_json(&run_dir.packing(first))?;
     let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
-    calender_side(
+    dem_side(
         &native_rd,
         &ll,
         DemEngine::Native,
-        &settled,
+        Some(&settled),
         &run_dir.plan(),
         quiet,
     )?;
@@ -439,11 +416,11 @@ fn dem_like_for_like(
         DemEngine::Liggghts => run_dir.root.clone(),
         DemEngine::Native => {
             let rd = RunDir::new(run_dir.crossval().join("dem-liggghts"));
-            calender_side(
+            dem_side(
                 &rd,
                 &ll,
                 DemEngine::Liggghts,
-                &settled,
+                Some(&settled),
                 &run_dir.plan(),
                 quiet,
             )?;
@@ -486,18 +463,18 @@ fn dem_clumps_like_for_like(
         DemEngine::Liggghts => run_dir.root.clone(),
         DemEngine::Native => {
             let rd = RunDir::new(run_dir.crossval().join("dem-liggghts"));
-            liggghts_full_side(&rd, &ll, &run_dir.plan(), quiet)?;
+            dem_side(&rd, &ll, DemEngine::Liggghts, None, &run_dir.plan(), quiet)?;
             rd.root
         }
     };
     let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
     let settled: Packing = read_json(&RunDir::new(lig_root.clone()).packing(first))?;
     let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
-    calender_side(
+    dem_side(
         &native_rd,
         &ll,
         DemEngine::Native,
-        &settled,
+        Some(&settled),
         &run_dir.plan(),
         quiet,
     )?;
