@@ -300,6 +300,18 @@ impl System {
     }
 }
 
+/// Indices, in velocity component `a`, of the lower and upper faces of cell `c`
+/// along `a` (the upper one wraps to 0 across a periodic end).
+fn cell_faces(sys: &System, c: [usize; 3], a: usize) -> [usize; 2] {
+    let cs = sys.comp_shape[a];
+    let mut h = c;
+    h[a] += 1;
+    if h[a] == cs[a] {
+        h[a] = 0;
+    }
+    [c, h].map(|f| f[0] + cs[0] * (f[1] + cs[1] * f[2]))
+}
+
 /// Diagonal estimate of the Schur complement GᵀA⁻¹G per fluid cell: Σ over its open faces of
 /// 1/A_ff. In open space it is 1 (the MAC Schur complement is the identity there); in a
 /// channel one voxel wide it drops to ~0.2, where the identity would over-weight the pressure.
@@ -318,14 +330,7 @@ fn schur_diagonal(sys: &System) -> Vec<f64> {
                 let mut s = 0.0;
                 for a in 0..3 {
                     let op = sys.mg[a].fine();
-                    let cs = sys.comp_shape[a];
-                    let mut h = c;
-                    h[a] += 1;
-                    if h[a] == cs[a] {
-                        h[a] = 0;
-                    }
-                    for f in [c, h] {
-                        let fi = f[0] + cs[0] * (f[1] + cs[1] * f[2]);
+                    for fi in cell_faces(sys, c, a) {
                         if op.active[fi] {
                             s += 1.0 / op.diag[fi] as f64;
                         }
@@ -592,15 +597,7 @@ fn build_system(
                     }
                     let any_open = (0..3).any(|a| {
                         let op = sys.mg[a].fine();
-                        let cs = sys.comp_shape[a];
-                        let mut h = c;
-                        h[a] += 1;
-                        if h[a] == cs[a] {
-                            h[a] = 0;
-                        }
-                        [c, h]
-                            .iter()
-                            .any(|f| op.active[f[0] + cs[0] * (f[1] + cs[1] * f[2])])
+                        cell_faces(&sys, c, a).iter().any(|&fi| op.active[fi])
                     });
                     if !any_open {
                         isolated.push(ci);
