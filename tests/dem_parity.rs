@@ -710,6 +710,42 @@ fn two_clump_collision(
     x1_um: f64,
     x2_um: f64,
 ) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
+    // Insertion regions 10 µm either side of each centre; the seeds are the same in every
+    // run, so the random offsets are too and the runs differ by a translation only.
+    let region = |x: f64| {
+        format!(
+            "{:e} {:e} 40e-6 60e-6 40e-6 60e-6",
+            (x - 10.0) * 1e-6,
+            (x + 10.0) * 1e-6
+        )
+    };
+    let insertion = format!(
+        "region r1 block {} units box volume_limit 1e-30\n\
+         region r2 block {} units box volume_limit 1e-30\n\
+         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 5 0 0 particles_in_region 1 region r1\n\
+         fix ins2 all insert/pack seed 49979687 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 0 0 0 particles_in_region 1 region r2\n",
+        region(x1_um),
+        region(x2_um),
+    );
+    two_sphere_body_run(exe, lp, "0 1e-4 0 1e-4 0 1e-4", "", &insertion, &[])
+}
+
+/// Run LIGGGHTS on a deck of 2-sphere `fix multisphere` bodies (mass and inertia given:
+/// the union's) with the decks' `edinburgh` materials (from the golden deck), in the
+/// periodic box `domain` ("xlo xhi ylo yhi zlo zhi", m), with the `walls` lines, the
+/// `insertion` lines (template `pdd`) and `files` written next to the deck: one insertion
+/// step, then 150 000 steps of 2e-11 s. Returns the sub-spheres after insertion and at
+/// the end.
+fn two_sphere_body_run(
+    exe: &std::path::Path,
+    lp: &LiggghtsParams,
+    domain: &str,
+    walls: &str,
+    insertion: &str,
+    files: &[(&str, String)],
+) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
     let dir = tempfile::tempdir().unwrap();
     // materials.in (the decks' `edinburgh` contacts and switches) comes with the golden deck.
     let g = GoldenParams {
@@ -722,17 +758,11 @@ fn two_clump_collision(
         dump_every: 1,
     };
     deck::write_golden(lp, &g, dir.path()).unwrap();
+    for (name, text) in files {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
     let rho = lp.particle.density_kg_m3;
     let (v, i) = ghost_union_volume_inertia();
-    // Insertion regions 10 µm either side of each centre; the seeds are the same in every
-    // run, so the random offsets are too and the runs differ by a translation only.
-    let region = |x: f64| {
-        format!(
-            "{:e} {:e} 40e-6 60e-6 40e-6 60e-6",
-            (x - 10.0) * 1e-6,
-            (x + 10.0) * 1e-6
-        )
-    };
     let dump = |file: &str| {
         format!(
             "write_dump all custom {file} id x y z vx vy vz mass modify format \
@@ -742,22 +772,16 @@ fn two_clump_collision(
     let deck = format!(
         "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\n\
          communicate single vel yes\nunits si\nhard_particles yes\n\
-         region domain block 0 1e-4 0 1e-4 0 1e-4 units box\ncreate_box 3 domain\n\
+         region domain block {domain} units box\ncreate_box 3 domain\n\
          neighbor 5e-7 bin\nneigh_modify delay 0\ninclude materials.in\ntimestep 2e-11\n\
+         {walls}\
          fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant {rho:e} \
          volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -{c:e} 0 0 {r:e} {c:e} 0 0 {r:e} \
          type 1 mass {m:e} inertia_tensor {ixx:e} 0 0 {iyy:e} 0 {iyy:e} use_density\n\
          fix pdd all particledistribution/discrete/numberbased 15485863 1 pts1 1.0\n\
          fix ms all multisphere\n\
-         region r1 block {} units box volume_limit 1e-30\n\
-         region r2 block {} units box volume_limit 1e-30\n\
-         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
-         overlapcheck yes all_in yes vel constant 5 0 0 particles_in_region 1 region r1\n\
-         fix ins2 all insert/pack seed 49979687 distributiontemplate pdd insert_every once \
-         overlapcheck yes all_in yes vel constant 0 0 0 particles_in_region 1 region r2\n\
+         {insertion}\
          run 1\n{}run 150000\n{}",
-        region(x1_um),
-        region(x2_um),
         dump("start.dump"),
         dump("end.dump"),
         c = GHOST_C,
@@ -766,26 +790,18 @@ fn two_clump_collision(
         ixx = rho * i[0],
         iyy = rho * i[1],
     );
-    std::fs::write(dir.path().join("in.ghost"), deck).unwrap();
+    std::fs::write(dir.path().join("in.deck"), deck).unwrap();
     let cmd =
-        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.ghost"]);
+        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.deck"]);
     runner::run(&cmd, &mut |_| {}).unwrap();
     let read = |f: &str| ghost_rows(&read_dump(&dir.path().join(f)).unwrap().pop().unwrap());
     (read("start.dump"), read("end.dump"))
 }
 
-/// The native compat engine on the same collision, from LIGGGHTS' state after insertion
-/// (`start`: body centre = mean of its two sub-spheres, no spin), 150 000 steps.
-/// Returns each sub-sphere's velocity at the end.
-fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> Vec<[f64; 3]> {
-    use calsim::dem::bodies::Template;
-    use calsim::dem::system::System;
-    let mut p = calsim::dem::DemParams::from_case(case);
-    p.gravity_m_s2 = 0.0;
-    p.box_side_m = 100e-6;
-    assert!(p.liggghts_compat && !p.bonds.enabled);
+/// The native template of the 2-sphere body of the ghost-mass and plate checks.
+fn two_sphere_body_template() -> calsim::dem::bodies::Template {
     let (v, i) = ghost_union_volume_inertia();
-    let t = Template {
+    calsim::dem::bodies::Template {
         spheres: vec![
             ([-GHOST_C, 0.0, 0.0], GHOST_R),
             ([GHOST_C, 0.0, 0.0], GHOST_R),
@@ -795,7 +811,19 @@ fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> 
         semi_axes_m: [GHOST_C + GHOST_R, GHOST_R, GHOST_R],
         bounding_radius_m: GHOST_C + GHOST_R,
         clump: true,
-    };
+    }
+}
+
+/// The native compat engine on the same collision, from LIGGGHTS' state after insertion
+/// (`start`: body centre = mean of its two sub-spheres, no spin), 150 000 steps.
+/// Returns each sub-sphere's velocity at the end.
+fn native_two_clump_collision(case: &calsim::case::Case, start: &[[f64; 8]]) -> Vec<[f64; 3]> {
+    use calsim::dem::system::System;
+    let mut p = calsim::dem::DemParams::from_case(case);
+    p.gravity_m_s2 = 0.0;
+    p.box_side_m = 100e-6;
+    assert!(p.liggghts_compat && !p.bonds.enabled);
+    let t = two_sphere_body_template();
     let mut sys = System::new(&p, 2e-11, 1e-4);
     sys.gravity = 0.0;
     sys.set_skin(5e-7);
@@ -891,62 +919,25 @@ fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
 /// at (1, 0, −5) m/s onto the fixed bottom mesh plate (aluminium, type 2) in a
 /// 200 µm periodic box, 150 000 steps of 2e-11 s. Sub-spheres after insertion and at the end.
 fn clump_on_plate(exe: &std::path::Path, lp: &LiggghtsParams) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
-    let dir = tempfile::tempdir().unwrap();
-    let g = GoldenParams {
-        diameter_1_m: 10e-6,
-        diameter_2_m: 10e-6,
-        gap_m: 1e-9,
-        speed_m_s: 0.01,
-        load_steps: 1,
-        unload_steps: 1,
-        dump_every: 1,
-    };
-    deck::write_golden(lp, &g, dir.path()).unwrap();
-    std::fs::write(
-        dir.path().join("bottom.stl"),
-        deck::plate_stl("bottom", 0.0, 0.0, 2e-4, 0.0),
-    )
-    .unwrap();
-    let rho = lp.particle.density_kg_m3;
-    let (v, i) = ghost_union_volume_inertia();
-    let dump = |file: &str| {
-        format!(
-            "write_dump all custom {file} id x y z vx vy vz mass modify format \
-             \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"\n"
-        )
-    };
-    let deck = format!(
-        "atom_style granular\natom_modify map array\nboundary p p f\nnewton off\n\
-         communicate single vel yes\nunits si\nhard_particles yes\n\
-         region domain block 0 2e-4 0 2e-4 -1e-5 1e-4 units box\ncreate_box 3 domain\n\
-         neighbor 5e-7 bin\nneigh_modify delay 0\ninclude materials.in\ntimestep 2e-11\n\
-         fix bottom all mesh/surface file bottom.stl type 2\n\
+    let walls = format!(
+        "fix bottom all mesh/surface file bottom.stl type 2\n\
          fix wall all wall/gran model edinburgh tangential history rolling_friction cdt \
-         mesh n_meshes 1 meshes bottom {sw}\n\
-         fix pts1 all particletemplate/multisphere 89303 atom_type 1 density constant {rho:e} \
-         volume_limit 1e-20 nspheres 2 ntry 1000000 spheres -{c:e} 0 0 {r:e} {c:e} 0 0 {r:e} \
-         type 1 mass {m:e} inertia_tensor {ixx:e} 0 0 {iyy:e} 0 {iyy:e} use_density\n\
-         fix pdd all particledistribution/discrete/numberbased 15485863 1 pts1 1.0\n\
-         fix ms all multisphere\n\
-         region r1 block 90e-6 110e-6 90e-6 110e-6 -3e-6 21e-6 units box volume_limit 1e-30\n\
-         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
-         overlapcheck yes all_in yes vel constant 1 0 -5 particles_in_region 1 region r1\n\
-         run 1\n{}run 150000\n{}",
-        dump("start.dump"),
-        dump("end.dump"),
-        sw = deck::switches(lp),
-        c = GHOST_C,
-        r = GHOST_R,
-        m = rho * v,
-        ixx = rho * i[0],
-        iyy = rho * i[1],
+         mesh n_meshes 1 meshes bottom {}\n",
+        deck::switches(lp)
     );
-    std::fs::write(dir.path().join("in.plate"), deck).unwrap();
-    let cmd =
-        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.plate"]);
-    runner::run(&cmd, &mut |_| {}).unwrap();
-    let read = |f: &str| ghost_rows(&read_dump(&dir.path().join(f)).unwrap().pop().unwrap());
-    (read("start.dump"), read("end.dump"))
+    let insertion =
+        "region r1 block 90e-6 110e-6 90e-6 110e-6 -3e-6 21e-6 units box volume_limit 1e-30\n\
+         fix ins1 all insert/pack seed 32452843 distributiontemplate pdd insert_every once \
+         overlapcheck yes all_in yes vel constant 1 0 -5 particles_in_region 1 region r1\n";
+    let stl = deck::plate_stl("bottom", 0.0, 0.0, 2e-4, 0.0);
+    two_sphere_body_run(
+        exe,
+        lp,
+        "0 2e-4 0 2e-4 -1e-5 1e-4",
+        &walls,
+        insertion,
+        &[("bottom.stl", stl)],
+    )
 }
 
 /// Parity 6c, the plate side of a clump: the body of the ghost-mass check dropped onto
@@ -962,23 +953,11 @@ fn clump_on_plate_native_matches_liggghts() {
     let case = ellipsoid_case();
     let lp = LiggghtsParams::from_case(&case).unwrap();
     let (start, end) = clump_on_plate(&exe, &lp);
-    use calsim::dem::bodies::Template;
     use calsim::dem::system::System;
     let mut p = calsim::dem::DemParams::from_case(&case);
     p.gravity_m_s2 = 0.0;
     p.box_side_m = 200e-6;
-    let (v, i) = ghost_union_volume_inertia();
-    let t = Template {
-        spheres: vec![
-            ([-GHOST_C, 0.0, 0.0], GHOST_R),
-            ([GHOST_C, 0.0, 0.0], GHOST_R),
-        ],
-        volume_m3: v,
-        inertia_per_density_m5: i,
-        semi_axes_m: [GHOST_C + GHOST_R, GHOST_R, GHOST_R],
-        bounding_radius_m: GHOST_C + GHOST_R,
-        clump: true,
-    };
+    let t = two_sphere_body_template();
     let mut sys = System::new(&p, 2e-11, 1.0);
     sys.gravity = 0.0;
     sys.set_skin(5e-7);
