@@ -164,11 +164,7 @@ fn native_sphere_deck() {
     }
     let nat = nat.unwrap();
     let n = settled.spheres.len();
-    let fp = nat.packings[3]
-        .spheres
-        .iter()
-        .flat_map(|s| s.position_m)
-        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    let fp = fingerprint(&nat.packings[3]);
     println!(
         "native sphere deck: {} steps x {n} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU (fastest of {reps}) ({:.3e} sphere-steps per CPU-s); P30 {:e} Pa; fingerprint {fp:016x}",
         nat.info.steps,
@@ -177,6 +173,15 @@ fn native_sphere_deck() {
         nat.info.steps as f64 * n as f64 / cpu,
         nat.packings[3].top_pressure_pa
     );
+}
+
+/// Every sphere centre of a packing folded into one number: equal fingerprints mean
+/// bit-identical positions (for checking that a speed-up changed no result).
+fn fingerprint(p: &calsim::model::Packing) -> u64 {
+    p.spheres
+        .iter()
+        .flat_map(|s| s.position_m)
+        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits())
 }
 
 /// CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, first field in
@@ -205,11 +210,7 @@ fn native_multisphere_deck() {
     let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
     let cpu = thread_cpu_s() - cpu0;
     let atoms = nat.packings[1].spheres.len();
-    let fp = nat.packings[1]
-        .spheres
-        .iter()
-        .flat_map(|s| s.position_m)
-        .fold(0u64, |h, x| h.rotate_left(7) ^ x.to_bits());
+    let fp = fingerprint(&nat.packings[1]);
     println!(
         "native multi-sphere deck: {} steps x {atoms} spheres in {:.2} s wall ({:.3e} sphere-steps/s), {cpu:.2} s CPU; fingerprint {fp:016x}",
         nat.info.steps,
