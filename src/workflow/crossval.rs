@@ -403,15 +403,6 @@ fn dem_like_for_like(
     let ll = like_for_like_case(case)?;
     let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
     let settled: Packing = read_json(&run_dir.packing(first))?;
-    let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
-    dem_side(
-        &native_rd,
-        &ll,
-        DemEngine::Native,
-        Some(&settled),
-        &run_dir.plan(),
-        quiet,
-    )?;
     let lig_root = match dem_engine {
         DemEngine::Liggghts => run_dir.root.clone(),
         DemEngine::Native => {
@@ -427,9 +418,15 @@ fn dem_like_for_like(
             rd.root
         }
     };
-    let native = dem_inputs_of(NATIVE_COMPAT_LABEL, &native_rd.root)?;
-    let liggghts = dem_inputs_of("liggghts", &lig_root)?;
-    let (spread_line, spread) = self_spread(&native_rd, &ll, &settled, &native)?;
+    let (table, spread_line) = native_compat_against_liggghts(
+        run_dir,
+        &ll,
+        &settled,
+        NATIVE_COMPAT_LABEL,
+        &lig_root,
+        tol,
+        quiet,
+    )?;
     let mut info = vec![spread_line];
     if dem_engine == DemEngine::Native && (case.bonds.enabled || !case.contact.liggghts_compat) {
         info.push(format!(
@@ -438,8 +435,6 @@ fn dem_like_for_like(
             own_pressures(run_dir)?
         ));
     }
-    let mut table = compare(&native, &liggghts, tol);
-    table.mark_self_spread("top_pressure_pa", &spread);
     Ok((table, info))
 }
 
@@ -469,18 +464,15 @@ fn dem_clumps_like_for_like(
     };
     let first = case.calendering.degrees_pct.first().copied().unwrap_or(0.0);
     let settled: Packing = read_json(&RunDir::new(lig_root.clone()).packing(first))?;
-    let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
-    dem_side(
-        &native_rd,
+    let (table, spread_line) = native_compat_against_liggghts(
+        run_dir,
         &ll,
-        DemEngine::Native,
-        Some(&settled),
-        &run_dir.plan(),
+        &settled,
+        NATIVE_COMPAT_CLUMP_LABEL,
+        &lig_root,
+        tol,
         quiet,
     )?;
-    let native = dem_inputs_of(NATIVE_COMPAT_CLUMP_LABEL, &native_rd.root)?;
-    let liggghts = dem_inputs_of("liggghts", &lig_root)?;
-    let (spread_line, spread) = self_spread(&native_rd, &ll, &settled, &native)?;
     let mut info = vec![
         format!(
             "dem: a bed of clumps: LIGGGHTS settled it ({} bodies) and both engines calendered LIGGGHTS' degree-0 packing (LIGGGHTS-PUBLIC's read_data cannot build fix multisphere bodies, so the native settled bed cannot be handed to it)",
@@ -495,9 +487,38 @@ fn dem_clumps_like_for_like(
             own_pressures(run_dir)?
         ));
     }
+    Ok((table, info))
+}
+
+/// The tail both DEM tables share: the native `liggghts_compat` engine calenders
+/// `settled` in `crossval/dem-native-compat/` (labelled `native_label`), its
+/// self-spread is measured on the same bed, and it is compared with the LIGGGHTS
+/// run in `lig_root`, pressures marked where the spread exceeds the tolerance.
+/// Returns the table and the self-spread line.
+fn native_compat_against_liggghts(
+    run_dir: &RunDir,
+    ll: &Case,
+    settled: &Packing,
+    native_label: &str,
+    lig_root: &Path,
+    tol: &Tolerances,
+    quiet: bool,
+) -> Result<(CrossvalTable, String)> {
+    let native_rd = RunDir::new(run_dir.crossval().join("dem-native-compat"));
+    dem_side(
+        &native_rd,
+        ll,
+        DemEngine::Native,
+        Some(settled),
+        &run_dir.plan(),
+        quiet,
+    )?;
+    let native = dem_inputs_of(native_label, &native_rd.root)?;
+    let liggghts = dem_inputs_of("liggghts", lig_root)?;
+    let (spread_line, spread) = self_spread(&native_rd, ll, settled, &native)?;
     let mut table = compare(&native, &liggghts, tol);
     table.mark_self_spread("top_pressure_pa", &spread);
-    Ok((table, info))
+    Ok((table, spread_line))
 }
 
 /// The model the run's own native DEM used ("bonds on, seed contacts").
