@@ -7,17 +7,7 @@ use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowSolver, VoxelGrid};
 use std::f64::consts::{FRAC_PI_6, PI};
 
 mod common;
-use common::flow::{request, sc_array, MU, RHO};
-
-/// CPU seconds (user + system, all threads) of this process so far: robust against a loaded
-/// machine, unlike wall time.
-fn cpu_seconds() -> f64 {
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: getrusage writes into the struct we own.
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
-    t(u.ru_utime) + t(u.ru_stime)
-}
+use common::flow::{cpu_seconds, random_spheres, request, sc_array, MU, RHO};
 
 /// Zick & Homsy dimensionless drag K = 2a²/(9 c k) of the native solve; the last value is CPU s.
 fn zick_homsy_k(n: usize, c: f64, threads: usize) -> (f64, usize, bool, f64) {
@@ -248,43 +238,6 @@ fn zick_homsy_convergence_table() {
     }
 }
 
-/// Overlapping spheres of radius `r` voxels at seeded random centres in a periodic N³ box until
-/// `solid_percent` % of the voxels are solid.
-fn random_packing(n: usize, r: f64, solid_percent: usize, seed: u64) -> VoxelGrid {
-    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
-    let mut s = seed;
-    let mut next = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let ri = r.ceil() as i64;
-    let mut solid = 0;
-    while solid < g.len() * solid_percent / 100 {
-        let c = [next() * n as f64, next() * n as f64, next() * n as f64];
-        for dk in -ri..=ri {
-            for dj in -ri..=ri {
-                for di in -ri..=ri {
-                    let p = [
-                        c[0].floor() as i64 + di,
-                        c[1].floor() as i64 + dj,
-                        c[2].floor() as i64 + dk,
-                    ];
-                    let d2: f64 = (0..3).map(|a| (p[a] as f64 + 0.5 - c[a]).powi(2)).sum();
-                    let w = |v: i64| v.rem_euclid(n as i64) as usize;
-                    let idx = g.index(w(p[0]), w(p[1]), w(p[2]));
-                    if d2 <= r * r && !g.solid[idx] {
-                        g.solid[idx] = true;
-                        solid += 1;
-                    }
-                }
-            }
-        }
-    }
-    g
-}
-
 /// The pressure preconditioner changes the iteration count, not the answer: on a tortuous
 /// random packing BFBt and the identity give the same permeability within the stopping
 /// tolerance, BFBt in less than half the MINRES iterations, and `Auto` picks BFBt there and
@@ -292,7 +245,7 @@ fn random_packing(n: usize, r: f64, solid_percent: usize, seed: u64) -> VoxelGri
 #[test]
 fn pressure_preconditioners_agree_and_auto_picks_bfbt_for_tortuous_pores() {
     use calsim::flow::PressurePreconditioner as P;
-    let g = random_packing(24, 1.5, 50, 7);
+    let g = random_spheres(24, 1.5, 0.5, 7);
     let fluid = calsim::pore::connected_fluid(&g, Axis::X, [true; 3]);
     let solve = |pressure: P, g: &VoxelGrid, fluid: &[bool]| {
         let params = StokesParams {
@@ -331,7 +284,7 @@ fn pressure_preconditioners_agree_and_auto_picks_bfbt_for_tortuous_pores() {
 #[test]
 fn random_packing_tortuosities_agree_through_transport_path() {
     use calsim::metrics::transport::{transport_direction, TransportOptions};
-    let g = random_packing(32, 4.0, 45, 42);
+    let g = random_spheres(32, 4.0, 0.55, 42);
     let opts = TransportOptions {
         axes: vec![Axis::Z],
         threads: 2,

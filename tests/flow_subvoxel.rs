@@ -8,16 +8,7 @@ use calsim::model::{Axis, BoundaryKind, FlowSolveInfo, FlowSolver, VoxelGrid};
 use std::f64::consts::FRAC_PI_6;
 
 mod common;
-use common::flow::{request, sc_array};
-
-/// CPU seconds (user + system, all threads) of this process so far.
-fn cpu_seconds() -> f64 {
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: getrusage writes into the struct we own.
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
-    t(u.ru_utime) + t(u.ru_stime)
-}
+use common::flow::{cpu_seconds, request, sc_array};
 
 struct ZhRun {
     k_drag: f64,
