@@ -12,26 +12,10 @@ use calsim::model::{
 };
 
 fn empty_field(shape: [usize; 3], direction: Axis) -> FlowField {
-    let mut faces: [Vec<f64>; 3] = Default::default();
-    for (b, f) in faces.iter_mut().enumerate() {
-        let mut s = shape;
-        s[b] += 1;
-        *f = vec![0.0; s[0] * s[1] * s[2]];
-    }
-    let n = shape.iter().product();
-    FlowField {
-        direction,
-        shape,
-        voxel_size_m: 1e-6,
-        viscosity_pa_s: 1e-3,
-        periodic: [true; 3],
-        fluid: vec![true; n],
-        face_velocity_m_s: faces,
-        pressure_pa: vec![0.0; n],
-        boundary: FlowBoundary::Periodic {
-            pressure_gradient_pa_m: 1.0,
-        },
-    }
+    let boundary = FlowBoundary::Periodic {
+        pressure_gradient_pa_m: 1.0,
+    };
+    FlowField::uniform(shape, [0.0; 3], direction, boundary)
 }
 
 /// Plane Poiseuille flow between walls at z = 0 and z = H (cell-averaged

@@ -85,24 +85,7 @@ mod tests {
 
     /// A uniform field u = U along x on an all-fluid box.
     fn uniform(shape: [usize; 3], u: f64, boundary: FlowBoundary) -> FlowField {
-        let mut faces = [Vec::new(), Vec::new(), Vec::new()];
-        for (a, f) in faces.iter_mut().enumerate() {
-            let mut s = shape;
-            s[a] += 1;
-            *f = vec![if a == 0 { u } else { 0.0 }; s[0] * s[1] * s[2]];
-        }
-        let n = shape[0] * shape[1] * shape[2];
-        FlowField {
-            direction: Axis::X,
-            shape,
-            voxel_size_m: 1e-6,
-            viscosity_pa_s: 1e-3,
-            periodic: [true; 3],
-            fluid: vec![true; n],
-            face_velocity_m_s: faces,
-            pressure_pa: vec![0.0; n],
-            boundary,
-        }
+        FlowField::uniform(shape, [u, 0.0, 0.0], Axis::X, boundary)
     }
 
     #[test]

@@ -457,26 +457,10 @@ mod tests {
 
     /// A field with constant velocity `u` on every face of an all-fluid periodic box.
     fn uniform(shape: [usize; 3], u: [f64; 3], direction: Axis) -> FlowField {
-        let mut faces = [Vec::new(), Vec::new(), Vec::new()];
-        for (b, f) in faces.iter_mut().enumerate() {
-            let mut s = shape;
-            s[b] += 1;
-            *f = vec![u[b]; s[0] * s[1] * s[2]];
-        }
-        let n = shape[0] * shape[1] * shape[2];
-        FlowField {
-            direction,
-            shape,
-            voxel_size_m: 1e-6,
-            viscosity_pa_s: 1e-3,
-            periodic: [true; 3],
-            fluid: vec![true; n],
-            face_velocity_m_s: faces,
-            pressure_pa: vec![0.0; n],
-            boundary: FlowBoundary::Periodic {
-                pressure_gradient_pa_m: 1.0,
-            },
-        }
+        let boundary = FlowBoundary::Periodic {
+            pressure_gradient_pa_m: 1.0,
+        };
+        FlowField::uniform(shape, u, direction, boundary)
     }
 
     #[test]

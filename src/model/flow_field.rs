@@ -47,6 +47,34 @@ pub struct FlowField {
 }
 
 impl FlowField {
+    /// The same velocity on every face of an all-fluid box periodic on every axis, zero
+    /// pressure, voxel 1 µm, viscosity 1e-3 Pa s: the field the metrics' analytic checks
+    /// start from (they then set the faces, the walls or the boundary they need).
+    pub fn uniform(
+        shape: [usize; 3],
+        velocity_m_s: [f64; 3],
+        direction: Axis,
+        boundary: FlowBoundary,
+    ) -> FlowField {
+        let face_velocity_m_s = std::array::from_fn(|a| {
+            let mut s = shape;
+            s[a] += 1;
+            vec![velocity_m_s[a]; s[0] * s[1] * s[2]]
+        });
+        let n = shape.iter().product();
+        FlowField {
+            direction,
+            shape,
+            voxel_size_m: 1e-6,
+            viscosity_pa_s: 1e-3,
+            periodic: [true; 3],
+            fluid: vec![true; n],
+            face_velocity_m_s,
+            pressure_pa: vec![0.0; n],
+            boundary,
+        }
+    }
+
     /// Number of faces along each axis of the face array for `axis`.
     pub fn face_shape(&self, axis: Axis) -> [usize; 3] {
         let mut s = self.shape;
