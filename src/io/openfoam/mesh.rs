@@ -119,6 +119,19 @@ impl Builder {
         }
         f
     }
+
+    /// [`Builder::face`] with its place on the MAC grid: the index into the face array
+    /// of `axis` and the sign between the face normal and +axis.
+    fn sited_face(&self, axis: usize, at: [usize; 3], positive: bool) -> ([u32; 4], FaceSite) {
+        let mut s = self.shape;
+        s[axis] += 1;
+        let site = FaceSite {
+            axis: axis as u8,
+            mac: at[0] + s[0] * (at[1] + s[1] * at[2]),
+            sign: if positive { 1 } else { -1 },
+        };
+        (self.face(axis, at, positive), site)
+    }
 }
 
 /// Build the mesh of the `fluid` voxels (x fastest) of a grid of `shape`.
@@ -174,11 +187,6 @@ pub fn build(
     }
     b.point_id = point_id;
 
-    let mac = |axis: usize, at: [usize; 3]| {
-        let mut s = shape;
-        s[axis] += 1;
-        at[0] + s[0] * (at[1] + s[1] * at[2])
-    };
     let mut faces = Vec::new();
     let mut owner = Vec::new();
     let mut neighbour = Vec::new();
@@ -195,14 +203,11 @@ pub fn build(
             d[axis] += 1;
             let w = vidx(d);
             if fluid[w] {
-                faces.push(b.face(axis, d, true));
+                let (face, site) = b.sited_face(axis, d, true);
+                faces.push(face);
                 owner.push(ci as u32);
                 neighbour.push(cell_of[w]);
-                sites.push(FaceSite {
-                    axis: axis as u8,
-                    mac: mac(axis, d),
-                    sign: 1,
-                });
+                sites.push(site);
             }
         }
     }
@@ -256,13 +261,10 @@ pub fn build(
                     if up {
                         at[axis] += 1;
                     }
-                    faces.push(b.face(axis, at, up));
+                    let (face, site) = b.sited_face(axis, at, up);
+                    faces.push(face);
                     owner.push(ci as u32);
-                    sites.push(FaceSite {
-                        axis: axis as u8,
-                        mac: mac(axis, at),
-                        sign: if up { 1 } else { -1 },
-                    });
+                    sites.push(site);
                 }
             }
         }
@@ -307,13 +309,10 @@ pub fn build(
                 } else {
                     (lo, lo)
                 };
-                faces.push(b.face(axis, at, side));
+                let (face, site) = b.sited_face(axis, at, side);
+                faces.push(face);
                 owner.push(cell_of[vidx(cell)]);
-                sites.push(FaceSite {
-                    axis: axis as u8,
-                    mac: mac(axis, at),
-                    sign: if side { 1 } else { -1 },
-                });
+                sites.push(site);
             }
             let (me, other) = if side { ("hi", "lo") } else { ("lo", "hi") };
             let mut sep = [0.0; 3];
@@ -347,13 +346,10 @@ pub fn build(
                     if up {
                         at[axis] += 1;
                     }
-                    faces.push(b.face(axis, at, up));
+                    let (face, site) = b.sited_face(axis, at, up);
+                    faces.push(face);
                     owner.push(ci as u32);
-                    sites.push(FaceSite {
-                        axis: axis as u8,
-                        mac: mac(axis, at),
-                        sign: if up { 1 } else { -1 },
-                    });
+                    sites.push(site);
                 }
             }
             let name = if up { "outlet" } else { "inlet" };
