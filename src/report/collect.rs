@@ -183,76 +183,83 @@ const PART_STREAMLINES_X: usize = 6;
 /// small enough that the `.vtp` stays a few hundred kB).
 pub const STREAMLINES_PER_FIELD: usize = 200;
 
+/// The files [`write_vtk`] has written so far and their `.pvd` entries.
+struct VtkFiles<'a> {
+    dir: &'a Path,
+    paths: Vec<PathBuf>,
+    entries: Vec<PvdEntry>,
+}
+
+impl VtkFiles<'_> {
+    /// Writes `file` in the directory with `write` and lists it as `part` at `time`.
+    fn add(
+        &mut self,
+        time: f64,
+        part: usize,
+        file: String,
+        write: impl FnOnce(&Path) -> Result<()>,
+    ) -> Result<()> {
+        std::fs::create_dir_all(self.dir).map_err(|e| Error::io(self.dir, e))?;
+        let path = self.dir.join(&file);
+        write(&path)?;
+        self.paths.push(path);
+        self.entries.push(PvdEntry { time, part, file });
+        Ok(())
+    }
+}
+
 /// Write the VTK files of one run into `dir`; returns their paths (the `.pvd` last).
 pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> {
-    let mut paths = Vec::new();
-    let mut entries = Vec::new();
-    let make_dir = || std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e));
+    let mut out = VtkFiles {
+        dir,
+        paths: Vec::new(),
+        entries: Vec::new(),
+    };
     for d in &run.degrees {
+        let (t, label) = (d.degree_pct, &d.label);
         if let Some(p) = &d.packing {
-            make_dir()?;
-            let f = format!("particles-{}.vtp", d.label);
-            vtk::write_particles_vtp(p, &dir.join(&f))?;
-            paths.push(dir.join(&f));
-            entries.push(PvdEntry {
-                time: d.degree_pct,
-                part: PART_PARTICLES,
-                file: f,
-            });
-            let f = format!("plates-{}.vtp", d.label);
-            vtk::write_plates_vtp(p, &dir.join(&f))?;
-            paths.push(dir.join(&f));
-            entries.push(PvdEntry {
-                time: d.degree_pct,
-                part: PART_PLATES,
-                file: f,
-            });
+            out.add(t, PART_PARTICLES, format!("particles-{label}.vtp"), |f| {
+                vtk::write_particles_vtp(p, f)
+            })?;
+            out.add(t, PART_PLATES, format!("plates-{label}.vtp"), |f| {
+                vtk::write_plates_vtp(p, f)
+            })?;
         }
         if let (Some(npy), Some(ps)) = (&d.solid_npy, &d.pore) {
-            make_dir()?;
             let grid = crate::workflow::engines::read_solid_npy(npy, ps.voxel_size_m)?;
             let mask: Vec<u8> = grid.solid.iter().map(|&b| u8::from(b)).collect();
-            let shape = grid.shape;
             // The pore image covers the bed from the bottom plate upwards.
             let origin = [
                 0.0,
                 0.0,
                 d.packing.as_ref().map(|p| p.bottom_z_m).unwrap_or(0.0),
             ];
-            let f = format!("pore-{}.vti", d.label);
-            vtk::write_mask_vti(shape, ps.voxel_size_m, origin, "solid", mask, &dir.join(&f))?;
-            paths.push(dir.join(&f));
-            entries.push(PvdEntry {
-                time: d.degree_pct,
-                part: PART_PORE,
-                file: f,
-            });
+            out.add(t, PART_PORE, format!("pore-{label}.vti"), |f| {
+                vtk::write_mask_vti(grid.shape, ps.voxel_size_m, origin, "solid", mask, f)
+            })?;
         }
         for (axis, dd) in &d.flow {
             let Some(fp) = &dd.field_path else { continue };
-            make_dir()?;
             let field: FlowField = read_field(fp)?;
-            let f = format!("flow-{}-{}.vti", d.label, axis.name());
-            vtk::write_flow_vti(&field, &dir.join(&f))?;
-            paths.push(dir.join(&f));
-            entries.push(PvdEntry {
-                time: d.degree_pct,
-                part: PART_FLOW_X + axis.index(),
-                file: f,
-            });
-            let f = format!("streamlines-{}-{}.vtp", d.label, axis.name());
-            vtk::write_field_streamlines(&field, STREAMLINES_PER_FIELD, &dir.join(&f))?;
-            paths.push(dir.join(&f));
-            entries.push(PvdEntry {
-                time: d.degree_pct,
-                part: PART_STREAMLINES_X + axis.index(),
-                file: f,
-            });
+            let a = axis.name();
+            out.add(
+                t,
+                PART_FLOW_X + axis.index(),
+                format!("flow-{label}-{a}.vti"),
+                |f| vtk::write_flow_vti(&field, f),
+            )?;
+            out.add(
+                t,
+                PART_STREAMLINES_X + axis.index(),
+                format!("streamlines-{label}-{a}.vtp"),
+                |f| vtk::write_field_streamlines(&field, STREAMLINES_PER_FIELD, f).map(|_| ()),
+            )?;
         }
     }
-    if !entries.is_empty() {
+    let mut paths = out.paths;
+    if !out.entries.is_empty() {
         let pvd = dir.join(format!("{name}.pvd"));
-        vtk::write_pvd(&entries, &pvd)?;
+        vtk::write_pvd(&out.entries, &pvd)?;
         paths.push(pvd);
     }
     Ok(paths)
