@@ -197,6 +197,21 @@ fn python_with_vtk(test: &str) -> Option<PathBuf> {
     Some(py)
 }
 
+/// Runs `script` with `arg` as its argument under `py` and parses what it prints as JSON.
+fn python_json(py: &std::path::Path, script: &str, arg: &std::path::Path) -> serde_json::Value {
+    let o = std::process::Command::new(py)
+        .args(["-c", script])
+        .arg(arg)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "python failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn vtk_python_readers_load_every_file() {
     let test = "vtk_python_readers_load_every_file";
@@ -205,17 +220,7 @@ fn vtk_python_readers_load_every_file() {
     };
     let t = tempfile::tempdir().unwrap();
     let (run, vtk) = collected(t.path());
-    let o = std::process::Command::new(&py)
-        .args(["-c", PY_CHECK])
-        .arg(&vtk)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "python failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let j = python_json(&py, PY_CHECK, &vtk);
     let files = j.as_object().unwrap();
     // 14 data sets without streamlines, and one streamline .vtp per flow field.
     let flows: Vec<&String> = files.keys().filter(|f| f.starts_with("flow-")).collect();
@@ -415,17 +420,7 @@ fn streamlines_vtp_reads_back_with_python_vtk() {
     };
     let t = tempfile::tempdir().unwrap();
     let (_, path, n) = fixture_streamlines(t.path());
-    let o = std::process::Command::new(&py)
-        .args(["-c", PY_STREAMLINES])
-        .arg(&path)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "python failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let j = python_json(&py, PY_STREAMLINES, &path);
     assert_eq!(j["lines"], n);
     assert_eq!(j["point_arrays"], serde_json::json!(["speed_m_s"]));
     assert_eq!(
