@@ -407,6 +407,376 @@ fn multisphere_study() {
     }
 }
 
+/// Exploration of 6c (ignored; `CALSIM_6C_DIR=DIR cargo test --test dem_parity
+/// multisphere_trace -- --ignored --nocapture`): the top-plate force trace of the
+/// native engine step by step against LIGGGHTS' `post/pressure.txt` (of the cached run
+/// in DIR, or of `CALSIM_6C_PRESSURE=FILE`, a LIGGGHTS run of the same deck with a
+/// variation), up to `CALSIM_6C_MAXDEG` % (default 10), for the native variants
+/// `CALSIM_6C_VARIANTS` (time step offsets in ulps, default "0,-1,1"; prefixed `R`, `W`
+/// or `P`: see below), snapshots every 10 % as the decks' `run`s. Prints the forces at LIGGGHTS' sample steps early on, the
+/// mean force per 0.5 % strain and the degree pressures of both.
+#[test]
+#[ignore]
+fn multisphere_trace() {
+    let Some(_) = tools::require_or_skip("liggghts", "multisphere_trace") else {
+        return;
+    };
+    let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
+    std::fs::create_dir_all(&root).unwrap();
+    let case = ellipsoid_case();
+    let lp = ellipsoid_liggghts(&case);
+    let lig = ellipsoid_liggghts_run(&lp, &root);
+    let settled = &lig.packings[0];
+    let file = std::env::var_os("CALSIM_6C_PRESSURE")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root.join("liggghts/post/pressure.txt"));
+    let hist = calsim::engine::liggghts::output::read_history(&file).unwrap();
+    let max_deg: f64 = std::env::var("CALSIM_6C_MAXDEG")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(10.0);
+    let native = calsim::dem::DemParams::from_case(&case);
+    let dt = native.timestep_s.unwrap();
+    let h0 = settled.bed_height_m();
+    let variants: Vec<String> = std::env::var("CALSIM_6C_VARIANTS")
+        .unwrap_or_else(|_| "0,-1,1".into())
+        .split(',')
+        .map(String::from)
+        .collect();
+    // LIGGGHTS rows: (steps since the plate started, force). zplate = z0 − v·n·dt.
+    let v_plate = 2.0;
+    let top0 = settled.top_z_m;
+    let lrows: Vec<(u64, f64)> = hist
+        .iter()
+        .map(|&(_, z, f)| {
+            let n = ((top0 - z) / (v_plate * dt)).round() as u64;
+            (n, f)
+        })
+        .filter(|(n, _)| (*n as f64) * v_plate * dt <= max_deg / 100.0 * h0 * (1.0 + 1e-9))
+        .collect();
+    let mut traces: Vec<Vec<f64>> = Vec::new();
+    for name in &variants {
+        // "R…": stepped here, LIGGGHTS' start of a `run` (`System::liggghts_run_start`)
+        // at every degree, not only the first; "W…" also drops the plate contacts'
+        // histories there, "P…" the particle contacts' too.
+        let (every_run, ulps) = match name.strip_prefix(['R', 'W', 'P']) {
+            Some(u) => (true, u.parse::<i64>().unwrap()),
+            None => (false, name.parse::<i64>().unwrap()),
+        };
+        let mut p = native.clone();
+        p.timestep_s = Some(f64::from_bits(dt.to_bits().wrapping_add_signed(ulps)));
+        p.degrees_pct = (0..=(max_deg / 10.0).round() as usize)
+            .map(|k| 10.0 * k as f64)
+            .collect();
+        p.pressure_samples = 100_000_000;
+        let t0 = std::time::Instant::now();
+        let trace: Vec<f64> = if every_run {
+            let (mut sys, _) = calsim::dem::system_from(&p, settled).unwrap();
+            let bottom = sys.plates.bottom_z;
+            let h = sys.bed_top() - bottom;
+            let v = p.effective_plate_speed_m_s();
+            sys.gravity = p.gravity_m_s2;
+            sys.plates.top_z = bottom + h;
+            sys.plates.top_vz = -v;
+            sys.invalidate();
+            sys.liggghts_run_start();
+            let mut out = Vec::new();
+            for (i, deg) in p.degrees_pct.iter().skip(1).enumerate() {
+                if i > 0 {
+                    if !name.starts_with('R') {
+                        sys.reset_plate_history();
+                    }
+                    if name.starts_with('P') {
+                        // and the particle contacts' histories
+                        for h in sys.neighbours.history.iter_mut() {
+                            *h = Default::default();
+                        }
+                        sys.invalidate();
+                    }
+                    sys.liggghts_run_start();
+                }
+                let target = bottom + (1.0 - deg / 100.0) * h;
+                while sys.plates.top_z > target {
+                    sys.plates.top_z = (sys.plates.top_z - v * sys.dt).max(target);
+                    sys.step();
+                    out.push(sys.top_force);
+                }
+            }
+            out
+        } else {
+            let out = calsim::dem::calender_from(&p, settled, &mut |_| {}).unwrap();
+            out.pressure_history.iter().map(|s| s.top_force_n).collect()
+        };
+        eprintln!(
+            "native {name}: {} samples in {:.0} s",
+            trace.len(),
+            t0.elapsed().as_secs_f64()
+        );
+        traces.push(trace);
+    }
+    let at = |t: &Vec<f64>, n: u64| t.get(n as usize - 1).copied().unwrap_or(f64::NAN);
+    eprintln!("step n | LIGGGHTS F (N) | native F per variant");
+    for &(n, f) in lrows.iter().take(60) {
+        let row: Vec<String> = traces.iter().map(|t| format!("{:.6e}", at(t, n))).collect();
+        eprintln!("{n:7} | {f:.6e} | {}", row.join(" "));
+    }
+    let width = 0.005 * h0 / (v_plate * dt);
+    let nwin = (max_deg / 0.5).round() as usize;
+    eprintln!("strain window | mean F LIGGGHTS | native per variant | ratios");
+    for w in 0..nwin {
+        let (lo, hi) = (w as f64 * width, (w + 1) as f64 * width);
+        let inw = |n: u64| (n as f64) > lo && (n as f64) <= hi;
+        let ls: Vec<f64> = lrows.iter().filter(|r| inw(r.0)).map(|r| r.1).collect();
+        let lm = ls.iter().sum::<f64>() / ls.len() as f64;
+        let nm: Vec<f64> = traces
+            .iter()
+            .map(|t| {
+                // the native mean at the same steps as LIGGGHTS' samples
+                let v: Vec<f64> = lrows
+                    .iter()
+                    .filter(|r| inw(r.0))
+                    .map(|r| at(t, r.0))
+                    .collect();
+                v.iter().sum::<f64>() / v.len() as f64
+            })
+            .collect();
+        eprintln!(
+            "{:.1}-{:.1} % | {lm:.4e} | {} | {}",
+            w as f64 * 0.5,
+            (w + 1) as f64 * 0.5,
+            sci(&nm),
+            nm.iter()
+                .map(|x| format!("{:.3}", x / lm))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+    }
+    // The degree pressures (window mean, `dem::pressure::degree_pressure`) at LIGGGHTS'
+    // sample steps, both engines.
+    let area = settled.box_m[0] * settled.box_m[1];
+    let strain = |n: u64| n as f64 * v_plate * dt / h0;
+    let mut deg = 10.0;
+    while deg <= max_deg + 1e-9 {
+        let pl = calsim::dem::pressure::degree_pressure(
+            lrows.iter().map(|r| (strain(r.0), r.1 / area)),
+            deg,
+        )
+        .unwrap();
+        let pn: Vec<f64> = traces
+            .iter()
+            .map(|t| {
+                calsim::dem::pressure::degree_pressure(
+                    lrows.iter().map(|r| (strain(r.0), at(t, r.0) / area)),
+                    deg,
+                )
+                .unwrap()
+            })
+            .collect();
+        eprintln!(
+            "degree {deg}: pressure LIGGGHTS {pl:.4e} Pa, native {} ({})",
+            sci(&pn),
+            pn.iter()
+                .map(|x| format!("{:+.1} %", (x / pl - 1.0) * 100.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        deg += 10.0;
+    }
+}
+
+/// Exploration of 6c (ignored; `CALSIM_6C_DIR=DIR CALSIM_6C_PROBE=FILE cargo test --test
+/// dem_parity multisphere_probe -- --ignored --nocapture`): body by body and step by step,
+/// the native engine against a LIGGGHTS dump written every step from the start of
+/// calendering (FILE: `id mol x y z vx vy vz fx fy fz tqx tqy tqz omegax omegay omegaz`, the
+/// cached run's deck with a `dump … 1` and a short `run` before the calendering runs).
+/// Prints, per dumped step, the worst body: its centre velocity, spin and contact force
+/// (Σ sub-sphere f; the native body force less gravity) against LIGGGHTS'. The native
+/// start: `CALSIM_6C_PROBE_START=liggghts` LIGGGHTS' (`System::liggghts_run_start`),
+/// else F(t0) with the plates at t0 (velocity Verlet).
+#[test]
+#[ignore]
+#[allow(clippy::needless_range_loop)] // body k and axis a index several arrays at once
+fn multisphere_probe() {
+    let Some(_) = tools::require_or_skip("liggghts", "multisphere_probe") else {
+        return;
+    };
+    let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
+    let probe =
+        std::path::PathBuf::from(std::env::var_os("CALSIM_6C_PROBE").expect("CALSIM_6C_PROBE"));
+    let case = ellipsoid_case();
+    let lp = ellipsoid_liggghts(&case);
+    let lig = ellipsoid_liggghts_run(&lp, &root);
+    // CALSIM_6C_PROBE_SNAPSHOT=k: start from LIGGGHTS' k-th snapshot (0: degree 0), its
+    // plate where LIGGGHTS had it.
+    let snap: usize = std::env::var("CALSIM_6C_PROBE_SNAPSHOT")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(0);
+    let settled = &lig.packings[snap];
+    let frames = read_dump(&probe).unwrap();
+    let params = calsim::dem::DemParams::from_case(&case);
+    let (mut sys, _) = calsim::dem::system_from(&params, settled).unwrap();
+    let l = settled.box_m[0];
+    // The calendering set-up of `dem::calender::calender`.
+    let bottom = sys.plates.bottom_z;
+    let h0 = if snap == 0 {
+        sys.bed_top() - bottom
+    } else {
+        settled.top_z_m - settled.bottom_z_m
+    };
+    let v = params.effective_plate_speed_m_s();
+    sys.gravity = params.gravity_m_s2;
+    sys.plates.top_z = bottom + h0;
+    sys.plates.top_vz = -v;
+    sys.invalidate();
+    // CALSIM_6C_PROBE_START=liggghts: the first half kick without plate forces, as
+    // LIGGGHTS' (its `fix multisphere` sums the body forces in `setup` before the wall
+    // fix's `setup` adds the plate forces). Else the native calendering's start: F(t0)
+    // with the plates at t0.
+    if std::env::var("CALSIM_6C_PROBE_START").as_deref() == Ok("liggghts") {
+        sys.liggghts_run_start();
+    } else {
+        sys.ensure_forces();
+    }
+    // LIGGGHTS body of each native body: the mol of the atom nearest its first sub-sphere.
+    let f0 = &frames[0];
+    let c = |n: &str| f0.column(n).unwrap();
+    let (cx, cmol) = (c("x"), c("mol"));
+    let nb = sys.bodies.n_bodies();
+    let mol_of: Vec<f64> = (0..nb)
+        .map(|k| {
+            let a = sys.bodies.atoms[k].0 as usize;
+            let p = sys.bodies.apos[a];
+            let r = (0..f0.n_atoms())
+                .min_by(|&i, &j| {
+                    let pi = [f0.get(i, cx), f0.get(i, cx + 1), f0.get(i, cx + 2)];
+                    let pj = [f0.get(j, cx), f0.get(j, cx + 1), f0.get(j, cx + 2)];
+                    periodic_distance(pi, p, l).total_cmp(&periodic_distance(pj, p, l))
+                })
+                .unwrap();
+            f0.get(r, cmol)
+        })
+        .collect();
+    // Per LIGGGHTS frame: per body (mean sub-sphere v = centre v for the symmetric
+    // layout, ω, Σ f).
+    let body_state = |f: &calsim::io::liggghts_dump::DumpFrame, mol: f64| {
+        let cc = |n: &str| f.column(n).unwrap();
+        let (cv, cf, cw, cm) = (cc("vx"), cc("fx"), cc("omegax"), cc("mol"));
+        let rows: Vec<usize> = (0..f.n_atoms()).filter(|&r| f.get(r, cm) == mol).collect();
+        let n = rows.len() as f64;
+        let mut out = [[0.0; 3]; 3];
+        for &r in &rows {
+            for a in 0..3 {
+                out[0][a] += f.get(r, cv + a) / n;
+                out[2][a] += f.get(r, cf + a);
+            }
+        }
+        out[1] = [0, 1, 2].map(|a| f.get(rows[0], cw + a));
+        out
+    };
+    let norm = |a: [f64; 3]| (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    let diff = |a: [f64; 3], b: [f64; 3]| norm([a[0] - b[0], a[1] - b[1], a[2] - b[2]]);
+    let every: usize = std::env::var("CALSIM_6C_PROBE_EVERY")
+        .map(|v| v.parse().unwrap())
+        .unwrap_or(10);
+    // Later LIGGGHTS `run` starts (steps since calendering began) to give the same start.
+    let run_starts: Vec<usize> = std::env::var("CALSIM_6C_PROBE_RUNS")
+        .map(|v| {
+            v.split(',')
+                .filter(|x| !x.is_empty())
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .unwrap_or_default();
+    for (s, f) in frames.iter().enumerate() {
+        if s > 0 {
+            if run_starts.contains(&(s - 1)) {
+                if std::env::var_os("CALSIM_6C_PROBE_RESET_WALL").is_some() {
+                    sys.reset_plate_history();
+                }
+                sys.liggghts_run_start();
+            }
+            sys.plates.top_z -= v * sys.dt;
+            sys.step();
+        }
+        if s % every != 0 {
+            continue;
+        }
+        // Worst body by relative force difference (bodies carrying force), and worst in v, ω.
+        let (mut wf, mut wv, mut ww) = ((0.0, 0), (0.0, 0), (0.0, 0));
+        let mut fmax = 0.0f64;
+        for k in 0..nb {
+            let [lv, lw, lf] = body_state(f, mol_of[k]);
+            let g = sys.bodies.mass[k] * sys.gravity;
+            let nf = sys.bodies.force[k];
+            let nf = [nf[0], nf[1], nf[2] + g];
+            fmax = fmax.max(norm(lf));
+            let ef = diff(nf, lf) / norm(lf).max(1e-300);
+            if s > 0 && ef > wf.0 && norm(lf) > 1e-6 {
+                wf = (ef, k);
+            }
+            let ev = diff(sys.bodies.vel[k], lv);
+            if ev > wv.0 {
+                wv = (ev, k);
+            }
+            let ew = diff(sys.bodies.omega[k], lw);
+            if ew > ww.0 {
+                ww = (ew, k);
+            }
+        }
+        if s > 0 && s <= 2 {
+            // The worst-ω body in detail: ω and the torque on it, both engines.
+            let k = ww.1;
+            let cc = |n: &str| f.column(n).unwrap();
+            let (cx, cf, ct, cm) = (cc("x"), cc("fx"), cc("tqx"), cc("mol"));
+            let rows: Vec<usize> = (0..f.n_atoms())
+                .filter(|&r| f.get(r, cm) == mol_of[k])
+                .collect();
+            let c = sys.bodies.pos[k];
+            let mut tq = [0.0; 3];
+            let mut tq_arm = [0.0; 3];
+            for &r in &rows {
+                let mut d = [0.0; 3];
+                for a in 0..3 {
+                    d[a] = f.get(r, cx + a) - c[a];
+                    if a < 2 {
+                        d[a] -= l * (d[a] / l).round();
+                    }
+                }
+                let fa = [f.get(r, cf), f.get(r, cf + 1), f.get(r, cf + 2)];
+                let cr = [
+                    d[1] * fa[2] - d[2] * fa[1],
+                    d[2] * fa[0] - d[0] * fa[2],
+                    d[0] * fa[1] - d[1] * fa[0],
+                ];
+                for a in 0..3 {
+                    tq_arm[a] += cr[a];
+                    tq[a] += cr[a] + f.get(r, ct + a);
+                }
+            }
+            let [_, lw, lf] = body_state(f, mol_of[k]);
+            eprintln!(
+                "  body {k}: ω native {:?} LIGGGHTS {lw:?}\n  torque native {:?} LIGGGHTS {tq:?} (arm part {tq_arm:?})\n  force native {:?} LIGGGHTS {lf:?}\n  z {:e}, inertia {:?}",
+                sys.bodies.omega[k],
+                sys.bodies.torque[k],
+                sys.bodies.force[k],
+                c[2],
+                sys.bodies.inertia[k]
+            );
+        }
+        eprintln!(
+            "step {s:4}: top force native {:.6e} N | worst rel. body force diff {:.2e} (body {}) | worst |Δv| {:.2e} m/s (body {}, |v| {:.2e}) | worst |Δω| {:.2e} rad/s (body {}, |ω| {:.2e})",
+            sys.top_force,
+            wf.0,
+            wf.1,
+            wv.0,
+            wv.1,
+            norm(sys.bodies.vel[wv.1]),
+            ww.0,
+            ww.1,
+            norm(sys.bodies.omega[ww.1]),
+        );
+    }
+}
+
 /// Minimum-image distance between two points of a packing periodic in x and y.
 fn periodic_distance(a: [f64; 3], b: [f64; 3], l: f64) -> f64 {
     let mut s = 0.0;

@@ -56,6 +56,17 @@ pub fn calender(
     for &deg in &params.degrees_pct {
         let target = bottom + (1.0 - deg / 100.0) * h0;
         let travel_start = sys.plates.top_z;
+        if sys.steps == start && sys.plates.top_z > target {
+            // F(t) with the plate where it is before it moves: the first half kick must
+            // not see the plate one step on (it did: a full step of the first plate
+            // contact's force instead of a half, 0.13 m/s on the top clump of the 6c
+            // bed). In compat mode the forces of LIGGGHTS' first calendering step.
+            if params.liggghts_compat {
+                sys.liggghts_run_start();
+            } else {
+                sys.ensure_forces();
+            }
+        }
         while sys.plates.top_z > target {
             sys.plates.top_z = (sys.plates.top_z - v * sys.dt).max(target);
             sys.step();

@@ -184,8 +184,28 @@ pub fn calender_from(
     settled: &Packing,
     progress: &mut dyn FnMut(DemProgress),
 ) -> Result<DemOutput> {
-    params.validate()?;
     let started = std::time::Instant::now();
+    let (mut sys, vol_err) = system_from(params, settled)?;
+    let formed = form_bonds(params, &mut sys, progress);
+    let cal = calender::calender(&mut sys, params, progress);
+    check_finite(&sys)?;
+    Ok(finish(
+        params,
+        &sys,
+        cal,
+        0,
+        formed,
+        vol_err,
+        Vec::new(),
+        started,
+    ))
+}
+
+/// The system [`calender_from`] calenders: the bodies of `settled` placed as described
+/// there (bottom plate at z = 0, no bonds formed yet), with the clump layouts' volume
+/// error (`None` without clumps). For studies that step a LIGGGHTS bed by hand.
+pub fn system_from(params: &DemParams, settled: &Packing) -> Result<(System, Option<f64>)> {
+    params.validate()?;
     let bad = |m: String| Error::input("settled packing", m);
     if settled.spheres.is_empty() {
         return Err(bad("the packing has no spheres".into()));
@@ -245,19 +265,7 @@ pub fn calender_from(
     for (t, pos, q, v, w) in &templates {
         sys.add_body(t, [pos[0], pos[1], pos[2] - settled.bottom_z_m], *q, *v, *w);
     }
-    let formed = form_bonds(params, &mut sys, progress);
-    let cal = calender::calender(&mut sys, params, progress);
-    check_finite(&sys)?;
-    Ok(finish(
-        params,
-        &sys,
-        cal,
-        0,
-        formed,
-        vol_err,
-        Vec::new(),
-        started,
-    ))
+    Ok((sys, vol_err))
 }
 
 /// Non-convergence is data, but NaN positions mean the run is meaningless.

@@ -173,12 +173,68 @@ impl System {
         self.forces_valid = false;
     }
 
-    /// Advance one velocity-Verlet step.
-    pub fn step(&mut self) {
+    /// Compute the forces at the current state if they are stale. [`System::step`] does
+    /// this itself; call it before moving a plate by hand so that the first half kick
+    /// uses F(t) with the plate where it is at t (velocity Verlet), not where it will be.
+    pub fn ensure_forces(&mut self) {
         if !self.forces_valid {
             integrator::refresh_atoms(&mut self.bodies, &self.pbox);
             self.compute_forces();
         }
+    }
+
+    /// The forces of the first half kick of LIGGGHTS' calendering (`liggghts_compat`;
+    /// [`super::calender`] calls it before the first calendering step). In LIGGGHTS the
+    /// first half kick of the calendering `run` moves every `fix multisphere` body
+    /// without its plate contacts: `Verlet::setup` recomputes the forces, and `fix
+    /// multisphere` sums its bodies' forces and torques in its `setup`, which comes
+    /// before the new wall fix's `setup` (the decks define `fix ms` before the
+    /// calendering walls). Measured on the 6c bed (docs/dem.md): with this the native
+    /// body velocities after the first step match LIGGGHTS' to 2e-7 m/s, with the full
+    /// F(t) to 1.3e-3 m/s, and the plate force up to 10 % follows LIGGGHTS' to 1 %. (At
+    /// the later `run` starts the same emulation did not reproduce LIGGGHTS' plate
+    /// force, so it is applied at the first only.) The setup does not advance contact
+    /// histories (`shearupdate` off), so neither does this: the forces come from copies
+    /// of the system. Bodies that are not clumps get the full F(t), as `fix nve/sphere`
+    /// does. Without clumps this is [`System::ensure_forces`].
+    pub fn liggghts_run_start(&mut self) {
+        if !self.bodies.clump.iter().any(|&c| c) {
+            self.ensure_forces();
+            return;
+        }
+        let mut with = self.clone();
+        with.invalidate();
+        with.ensure_forces();
+        let mut without = self.clone();
+        without.plates.bottom_z = f64::NEG_INFINITY;
+        without.plates.top_z = f64::INFINITY;
+        without.invalidate();
+        without.ensure_forces();
+        for k in 0..self.bodies.n_bodies() {
+            let src = if self.bodies.clump[k] {
+                &without
+            } else {
+                &with
+            };
+            self.bodies.force[k] = src.bodies.force[k];
+            self.bodies.torque[k] = src.bodies.torque[k];
+        }
+        self.bodies.aarm.clone_from(&with.bodies.aarm);
+        self.bodies.apos.clone_from(&with.bodies.apos);
+        self.bodies.avel.clone_from(&with.bodies.avel);
+        self.forces_valid = true;
+    }
+
+    /// Forget the plate contacts' histories (tangential springs, plastic overlap).
+    pub fn reset_plate_history(&mut self) {
+        for h in &mut self.wall_history {
+            *h = [PairHistory::default(); 2];
+        }
+    }
+
+    /// Advance one velocity-Verlet step.
+    pub fn step(&mut self) {
+        self.ensure_forces();
         self.kick.update(&self.bodies, 0.5 * self.dt);
         integrator::kick_with(&mut self.bodies, &self.kick);
         integrator::drift(&mut self.bodies, self.dt, &self.pbox);

@@ -86,7 +86,16 @@ impl Plates {
             *h = PairHistory::default();
             return None;
         }
-        let lever = r - overlap;
+        // The contact point is r − δ from the centre; LIGGGHTS 3.8 takes r − δ/2 for a
+        // wall as for a pair (`surface_model_default.h`: `cr = radi − 0.5·deltan`, the
+        // lever of the tangential velocity and torque), so compat mode does too (measured
+        // on the 6c bed at 10 %, where plate overlaps reach a tenth of a sub-sphere's
+        // radius: the body torques then match, docs/dem.md).
+        let lever = if mat.compat {
+            r - 0.5 * overlap
+        } else {
+            r - overlap
+        };
         // Velocity of the sphere's contact point (at −lever·n from its centre).
         let vc = add(v, cross(w, scale(normal, -lever)));
         let k = ContactKinematics {

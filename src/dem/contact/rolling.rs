@@ -4,8 +4,8 @@
 //! `+μ_r |f_hys| s_j ω̂`.
 //!
 //! LIGGGHTS flavour (`rolling_model_cdt.h`): magnitude `μ_r · k_n · δ · R*` (its
-//! `kn·deltan`, not the EEPA force) for particle pairs and `μ_r · k_n · δ · s_i` for
-//! plates, with the torsional (normal) component removed.
+//! `kn·deltan`, not the EEPA force) for particle pairs and `μ_r · k_n · δ · R_i` for
+//! plates (its `reff = radi`), with the torsional (normal) component removed.
 
 use super::{ContactKinematics, ContactModel, PairForces, PairHistory, PairMaterial};
 use crate::dem::vec3::{axpy, dot, norm, scale};
@@ -40,8 +40,9 @@ impl ContactModel for RollingCdt {
             out.torque_i = axpy(out.torque_i, -mag * k.lever_i, w);
             out.torque_j = axpy(out.torque_j, mag * k.lever_j, w);
         } else {
-            let arm = if k.lever_j == 0.0 { k.lever_i } else { k.r_eff };
-            let mut r = scale(w, m.rolling_friction * out.kn * k.overlap * arm / wmag);
+            // LIGGGHTS' `reff`: R* for a pair, the sphere's radius for a wall (which is the
+            // wall contact's r_eff, [`crate::dem::walls`]), not the lever r − δ.
+            let mut r = scale(w, m.rolling_friction * out.kn * k.overlap * k.r_eff / wmag);
             r = axpy(r, -dot(r, k.normal), k.normal);
             out.torque_i = axpy(out.torque_i, -1.0, r);
             out.torque_j = axpy(out.torque_j, 1.0, r);
