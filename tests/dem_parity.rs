@@ -914,10 +914,10 @@ fn judge(
 /// inclination within 2° at every degree and top pressure at 30 % within 10 %, each
 /// judged where the native engine reproduces itself to within that tolerance when its
 /// time step moves by ±1 ulp, else bounded by tolerance + self-spread (`judge`).
-/// Measured on this bed (docs/dem.md, "Parity 6c"): at 30 % the native self-spread is
-/// 11 % in pressure and 2.7° in inclination, and LIGGGHTS' own pressure moves by 23 %
-/// when its contact history is dropped before calendering: 55 clumps jam chaotically,
-/// so at 30 % neither criterion is resolvable on this bed.
+/// Measured on this bed (docs/dem.md, "Parity 6c" and "The 10–20 % pressure gap"): at
+/// 30 % the native self-spread is 8.3 % in pressure (judged: −9.1 % against LIGGGHTS)
+/// and 2.0° in inclination (not judged), and LIGGGHTS' own pressure moves by 23 % when
+/// its contact history is dropped before calendering: 55 clumps jam chaotically.
 #[test]
 fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
     let name = "multisphere_bed_from_liggghts_calendered_by_both_engines";
