@@ -457,8 +457,9 @@ fn multisphere_trace() {
     for name in &variants {
         // "R…": stepped here, LIGGGHTS' start of a `run` (`System::liggghts_run_start`)
         // at every degree, not only the first; "W…" also drops the plate contacts'
-        // histories there, "P…" the particle contacts' too.
-        let (every_run, ulps) = match name.strip_prefix(['R', 'W', 'P']) {
+        // histories there, "P…" the particle contacts' too; "H…" only drops the particle
+        // contacts' histories there (no other change to the forces).
+        let (every_run, ulps) = match name.strip_prefix(['R', 'W', 'P', 'H']) {
             Some(u) => (true, u.parse::<i64>().unwrap()),
             None => (false, name.parse::<i64>().unwrap()),
         };
@@ -481,7 +482,13 @@ fn multisphere_trace() {
             sys.liggghts_run_start();
             let mut out = Vec::new();
             for (i, deg) in p.degrees_pct.iter().skip(1).enumerate() {
-                if i > 0 {
+                if i > 0 && name.starts_with('H') {
+                    for h in sys.neighbours.history.iter_mut() {
+                        *h = Default::default();
+                    }
+                    sys.invalidate();
+                    sys.ensure_forces();
+                } else if i > 0 {
                     if !name.starts_with('R') {
                         sys.reset_plate_history();
                     }
