@@ -864,12 +864,16 @@ fn sci(v: &[f64]) -> String {
 
 /// One compared quantity at one degree: the native base run, its re-runs with the
 /// time step an ulp off, LIGGGHTS, and the tolerance (relative to LIGGGHTS when
-/// `relative`, else absolute). The self-spread is the largest change of the native
-/// value between its re-runs and the base run: the bed's chaotic sensitivity. Where it
-/// is within the tolerance the quantity is judged, |native − LIGGGHTS| ≤ tolerance;
-/// where it exceeds it the bed cannot resolve an engine difference of the tolerance's
-/// size (`calsim crossval` shows such a row as "n/a"), and the check is only
-/// |native − LIGGGHTS| ≤ tolerance + self-spread. Returns (difference, self-spread).
+/// `relative`, else absolute). The self-spread s is the largest change of the native
+/// value between its re-runs and the base run: the bed's chaotic sensitivity. Both
+/// engines calender the same chaotic bed, and LIGGGHTS is at least as sensitive
+/// (docs/dem.md: dropping its contact history, or restarting its run at a snapshot,
+/// moved its 30 % pressure by 16–50 %), so the difference of the two carries up to 2s
+/// of chaos. Where 2s is within the tolerance the quantity is judged,
+/// |native − LIGGGHTS| ≤ tolerance; where it exceeds it the bed cannot resolve an
+/// engine difference of the tolerance's size, and the check is only
+/// |native − LIGGGHTS| ≤ tolerance + 2s. (`calsim crossval` marks a row "n/a" on the
+/// one-sided s > tolerance.) Returns (difference, self-spread).
 fn judge(
     what: &str,
     degree: f64,
@@ -889,8 +893,8 @@ fn judge(
         .iter()
         .map(|r| (r - base).abs() / own)
         .fold(0.0, f64::max);
-    let judged = spread <= tol;
-    let bound = if judged { tol } else { tol + spread };
+    let judged = 2.0 * spread <= tol;
+    let bound = if judged { tol } else { tol + 2.0 * spread };
     eprintln!(
         "  {what} at {degree} %: native {base:.5e} (re-runs {}), liggghts {liggghts:.5e}: difference {diff:+.4}, native self-spread {spread:.4}{} → {}",
         sci(reruns),
@@ -898,7 +902,7 @@ fn judge(
         if judged {
             format!("judged, bound {tol}")
         } else {
-            format!("not judged (self-spread above the tolerance), bound tolerance + self-spread = {bound:.4}")
+            format!("not judged (twice the self-spread above the tolerance), bound tolerance + 2 x self-spread = {bound:.4}")
         }
     );
     assert!(
