@@ -12,6 +12,8 @@
 //! - [`schur`]: [`schur::Bfbt`], the BFBt pressure Schur-complement preconditioner.
 //! - [`subvoxel`]: [`SolidSurfaces`], sub-voxel no-slip walls from a packing's analytic
 //!   surfaces (Shortley–Weller wall distances), enabled with [`NativeStokes::with_surfaces`].
+//! - [`compact`]: [`compact::Packed`], compact storage of the Stokes unknowns (open faces,
+//!   fluid cells) for the MINRES vectors.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`params`]: `…Params` / `…Info` structs.
 //!
@@ -21,6 +23,7 @@
 //! operator MINRES solves is that rounded, still symmetric one), rayon
 //! parallel, and bit-identical for any number of threads.
 
+pub mod compact;
 pub mod diffusion;
 pub mod linalg;
 pub mod multigrid;

@@ -65,6 +65,7 @@
 //! [`StokesParams::max_iterations`] is reported as `converged = false`.
 
 use super::linalg::{self, Control};
+use super::compact::Packed;
 use super::multigrid::Multigrid;
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
@@ -75,7 +76,7 @@ use crate::model::{
 };
 use crate::{Error, Result};
 use rayon::prelude::*;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// The native voxel Stokes engine.
@@ -155,13 +156,32 @@ struct System {
     offset: [usize; 5],
     mg: Vec<Multigrid>,
     /// Right-hand side; its entries are small integers (0, ±1, 2), exact in `f32`, which
-    /// halves its memory.
+    /// halves its memory. Over the full grid (`offset`) while the system is assembled, compact
+    /// (`coff`) after [`System::pack`].
     rhs: Vec<f32>,
     /// Inverse of the pressure-block preconditioner per cell (see [`schur_diagonal`]);
-    /// empty when [`System::bfbt`] is used instead.
+    /// empty when [`System::bfbt`] is used instead. Compact after [`System::pack`].
     p_scale: Vec<f64>,
     /// The BFBt pressure preconditioner ([`PressurePreconditioner::Bfbt`]).
     bfbt: Option<Bfbt>,
+    /// The unknowns actually stored ([`super::compact`]): the active faces of each velocity
+    /// component and the fluid cells. Every other entry of the saddle-point system is an
+    /// identity row with a zero right-hand side, i.e. identically zero, so MINRES works on
+    /// the compact vector (offsets `coff`) and the kernels on full scratch buffers.
+    packed: Vec<Packed>,
+    /// Offsets of u0, u1, u2, p in the compact vector; `coff[4]` is its length.
+    coff: [usize; 5],
+    /// Full-grid buffers the compact vectors are scattered into around each kernel.
+    scratch: Mutex<Scratch>,
+}
+
+/// Scratch of [`System::apply`] and [`System::precondition`]: two velocity-component-sized
+/// buffers (input, output) and one cell-sized one (the pressure), reused every iteration.
+#[derive(Debug, Default)]
+struct Scratch {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    p: Vec<f64>,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -195,20 +215,26 @@ impl System {
         c.is_none_or(|c| self.fluid[cell_index(self.n, c)])
     }
 
-    /// y = K x for the saddle-point operator.
+    /// y = K x for the saddle-point operator, on compact vectors (see [`System::packed`]).
     fn apply(&self, x: &[f64], y: &mut [f64]) {
-        let o = self.offset;
-        let (xu, xp) = x.split_at(o[3]);
+        let o = self.coff;
+        let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let Scratch { a: xa, b: ya, p: pf } = &mut *guard;
+        self.packed[3].scatter(&x[o[3]..o[4]], pf);
         let (yu, yp) = y.split_at_mut(o[3]);
+        yp.iter_mut().for_each(|v| *v = 0.0);
         let mut rest = yu;
         for a in 0..3 {
-            let (ya, r) = rest.split_at_mut(o[a + 1] - o[a]);
+            let (yc, r) = rest.split_at_mut(o[a + 1] - o[a]);
             rest = r;
             let op = self.mg[a].fine();
-            op.apply(&xu[o[a]..o[a + 1]], ya);
-            self.add_gradient(a, op, xp, ya);
+            let len = op.len();
+            self.packed[a].scatter(&x[o[a]..o[a + 1]], xa);
+            op.apply(&xa[..len], &mut ya[..len]);
+            self.add_gradient(a, op, pf, &mut ya[..len]);
+            self.packed[a].gather(&ya[..len], yc);
+            self.add_divergence(a, &xa[..len], yp);
         }
-        self.divergence(xu, xp, yp);
     }
 
     /// y_a += G_a p on active faces.
@@ -245,54 +271,95 @@ impl System {
             });
     }
 
-    /// yp = Gᵀ u (= −∇·u) on fluid cells; identity on solid cells.
-    fn divergence(&self, u: &[f64], p: &[f64], yp: &mut [f64]) {
+    /// yp += Gᵀ_a u_a (= −∂u_a/∂x_a) on the fluid cells (compact `yp`, full `ua`); summed
+    /// over the components in order, exactly the MAC divergence of the whole field.
+    fn add_divergence(&self, a: usize, ua: &[f64], yp: &mut [f64]) {
         let n = self.n;
-        let o = self.offset;
-        yp.par_chunks_mut(n[0] * n[1])
-            .enumerate()
-            .for_each(|(k, plane)| {
-                for j in 0..n[1] {
-                    for i in 0..n[0] {
-                        let c = [i, j, k];
-                        let ci = cell_index(n, c);
-                        let out = &mut plane[i + n[0] * j];
-                        if !self.fluid[ci] {
-                            *out = p[ci];
-                            continue;
-                        }
-                        let mut s = 0.0;
-                        for a in 0..3 {
-                            let cs = self.comp_shape[a];
-                            let ua = &u[o[a]..o[a + 1]];
-                            let lo = c[0] + cs[0] * (c[1] + cs[1] * c[2]);
-                            let mut h = c;
-                            h[a] += 1;
-                            if h[a] == cs[a] {
-                                h[a] = 0; // periodic wrap (an open axis has n + 1 faces)
-                            }
-                            let hi = h[0] + cs[0] * (h[1] + cs[1] * h[2]);
-                            s += ua[lo] - ua[hi];
-                        }
-                        *out = s;
-                    }
-                }
-            });
+        let cs = self.comp_shape[a];
+        self.packed[3].map_into(yp, |ci, v| {
+            let c = [ci % n[0], (ci / n[0]) % n[1], ci / (n[0] * n[1])];
+            let lo = c[0] + cs[0] * (c[1] + cs[1] * c[2]);
+            let mut h = c;
+            h[a] += 1;
+            if h[a] == cs[a] {
+                h[a] = 0; // periodic wrap (an open axis has n + 1 faces)
+            }
+            let hi = h[0] + cs[0] * (h[1] + cs[1] * h[2]);
+            v + (ua[lo] - ua[hi])
+        });
     }
 
+    /// z = M⁻¹ r, the block-diagonal preconditioner, on compact vectors.
     fn precondition(&self, r: &[f64], z: &mut [f64]) {
-        let o = self.offset;
+        let o = self.coff;
+        let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
+        let Scratch { a: ra, b: za, .. } = &mut *guard;
         for a in 0..3 {
-            self.mg[a].precondition(&r[o[a]..o[a + 1]], &mut z[o[a]..o[a + 1]]);
+            let len = self.mg[a].fine().len();
+            self.packed[a].scatter(&r[o[a]..o[a + 1]], ra);
+            self.mg[a].precondition(&ra[..len], &mut za[..len]);
+            self.packed[a].gather(&za[..len], &mut z[o[a]..o[a + 1]]);
         }
         if let Some(b) = &self.bfbt {
-            b.apply(self.velocity_ops(), &r[o[3]..], &mut z[o[3]..]);
+            let cells = self.cells();
+            self.packed[3].scatter(&r[o[3]..], ra);
+            b.apply(self.velocity_ops(), &ra[..cells], &mut za[..cells]);
+            self.packed[3].gather(&za[..cells], &mut z[o[3]..]);
             return;
         }
         z[o[3]..]
             .par_iter_mut()
             .zip(r[o[3]..].par_iter().zip(self.p_scale.par_iter()))
             .for_each(|(zi, (ri, si))| *zi = ri * si);
+    }
+
+    /// Switch to compact storage once the system is assembled: index the unknowns, compact
+    /// the right-hand side and the pressure scaling, allocate the scratch buffers.
+    fn pack(&mut self) {
+        let cells = self.cells();
+        let mut packed: Vec<Packed> = (0..3)
+            .map(|a| {
+                let op = self.mg[a].fine();
+                Packed::new(op.shape, |i| op.active[i])
+            })
+            .collect();
+        packed.push(Packed::new(self.n, |i| self.fluid[i]));
+        let mut coff = [0usize; 5];
+        for b in 0..4 {
+            coff[b + 1] = coff[b] + packed[b].len();
+        }
+        let mut rhs = vec![0.0f32; coff[4]];
+        for b in 0..4 {
+            let full = &self.rhs[self.offset[b]..self.offset[b + 1]];
+            let part = &mut rhs[coff[b]..coff[b + 1]];
+            packed[b].for_each(|m, i| part[m] = full[i]);
+        }
+        self.rhs = rhs;
+        if !self.p_scale.is_empty() {
+            let mut ps = vec![0.0; packed[3].len()];
+            packed[3].gather(&self.p_scale, &mut ps);
+            self.p_scale = ps;
+        }
+        let comp = (0..3).map(|a| packed[a].full_len()).max().unwrap_or(0).max(cells);
+        self.scratch = Mutex::new(Scratch {
+            a: vec![0.0; comp],
+            b: vec![0.0; comp],
+            p: vec![0.0; cells],
+        });
+        self.packed = packed;
+        self.coff = coff;
+    }
+
+    /// The full-grid saddle-point vector (layout `offset`) of a compact one.
+    fn expand(&self, x: &[f64]) -> Vec<f64> {
+        let mut full = vec![0.0; self.offset[4]];
+        for b in 0..4 {
+            self.packed[b].scatter(
+                &x[self.coff[b]..self.coff[b + 1]],
+                &mut full[self.offset[b]..self.offset[b + 1]],
+            );
+        }
+        full
     }
 
     fn velocity_ops(&self) -> [&Stencil; 3] {
@@ -397,6 +464,9 @@ fn build_system(
         rhs: vec![0.0f32; offset[4]],
         p_scale: Vec::new(),
         bfbt: None,
+        packed: Vec::new(),
+        coff: [0; 5],
+        scratch: Mutex::new(Scratch::default()),
     };
 
     let frame = SegmentFrame {
@@ -647,6 +717,7 @@ fn build_system(
             }
         }
     }
+    sys.pack();
     let info = surfaces.map(|_| {
         if sv.walls > 0 {
             sv.mean_theta /= sv.walls as f64;
@@ -656,9 +727,9 @@ fn build_system(
     (sys, info)
 }
 
-/// Lattice superficial velocity: total flow-direction flux over all face layers.
+/// Lattice superficial velocity: total flow-direction flux over all face layers (compact `x`).
 fn lattice_superficial(sys: &System, flow: usize, x: &[f64]) -> f64 {
-    let ua = &x[sys.offset[flow]..sys.offset[flow + 1]];
+    let ua = &x[sys.coff[flow]..sys.coff[flow + 1]];
     let mut total = linalg::sum(ua);
     let layers = sys.comp_shape[flow][flow];
     if !sys.periodic[flow] {
@@ -670,25 +741,17 @@ fn lattice_superficial(sys: &System, flow: usize, x: &[f64]) -> f64 {
     total / sys.cells() as f64
 }
 
-/// Mean fluid pressure of cell layer `layer` along `flow`.
+/// Mean fluid pressure of cell layer `layer` along `flow` (compact `p`: the fluid cells).
 fn layer_pressure(sys: &System, flow: usize, layer: usize, p: &[f64]) -> f64 {
     let n = sys.n;
     let (mut s, mut m) = (0.0, 0usize);
-    for k in 0..n[2] {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                let c = [i, j, k];
-                if c[flow] != layer {
-                    continue;
-                }
-                let ci = cell_index(n, c);
-                if sys.fluid[ci] {
-                    s += p[ci];
-                    m += 1;
-                }
-            }
+    sys.packed[3].for_each(|q, ci| {
+        let c = [ci % n[0], (ci / n[0]) % n[1], ci / (n[0] * n[1])];
+        if c[flow] == layer {
+            s += p[q];
+            m += 1;
         }
-    }
+    });
     if m == 0 {
         0.0
     } else {
@@ -696,32 +759,24 @@ fn layer_pressure(sys: &System, flow: usize, layer: usize, p: &[f64]) -> f64 {
     }
 }
 
-/// ‖b − K x‖ / ‖b‖, one block at a time (one block-sized temporary instead of a full vector).
+/// ‖b − K x‖ / ‖b‖ of a compact `x` (the rows left out are identities with zero right-hand
+/// side and zero solution, so they add nothing).
 fn true_residual(sys: &System, x: &[f64]) -> f64 {
-    let o = sys.offset;
-    let (xu, xp) = x.split_at(o[3]);
+    let o = sys.coff;
+    let mut t = vec![0.0; o[4]];
+    sys.apply(x, &mut t);
     let mut sq = 0.0;
     let mut bsq = 0.0;
-    let mut t = Vec::new();
-    let mut block = |b: usize, t: &mut Vec<f64>| {
+    for b in 0..4 {
         let rhs = &sys.rhs[o[b]..o[b + 1]];
-        t.par_iter_mut()
+        let tb = &mut t[o[b]..o[b + 1]];
+        tb.par_iter_mut()
             .zip(rhs.par_iter())
             .for_each(|(a, r)| *a = *r as f64 - *a);
-        sq += linalg::dot(t, t);
+        sq += linalg::dot(tb, tb);
         // Integers: exact in any order.
         bsq += rhs.iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
-    };
-    for a in 0..3 {
-        t.resize(o[a + 1] - o[a], 0.0);
-        let op = sys.mg[a].fine();
-        op.apply(&xu[o[a]..o[a + 1]], &mut t);
-        sys.add_gradient(a, op, xp, &mut t);
-        block(a, &mut t);
     }
-    t.resize(o[4] - o[3], 0.0);
-    sys.divergence(xu, xp, &mut t);
-    block(3, &mut t);
     (sq / bsq).sqrt()
 }
 
@@ -817,7 +872,7 @@ fn solve_stokes(
         reservoir.saturating_sub(1),
         (reservoir + nf).min(sys.n[flow] - 1),
     );
-    let po = sys.offset[3];
+    let po = sys.coff[3];
     // The permeability estimate in lattice units, for the change criterion.
     let estimate = |x: &[f64]| -> f64 {
         match request.boundary {
@@ -834,7 +889,7 @@ fn solve_stokes(
             }
         }
     };
-    let mut x = vec![0.0; sys.offset[4]];
+    let mut x = vec![0.0; sys.coff[4]];
     let mut last_k = f64::NAN;
     let mut converged = false;
     let check = params.check_every.max(1);
@@ -921,6 +976,8 @@ fn solve_stokes(
             )
         }
     };
+    // Back to the full grids for the field (the compact solution's zeros put back).
+    let x = sys.expand(&x);
     let n = sys.n;
     let mut faces: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for (a, out) in faces.iter_mut().enumerate() {
@@ -952,7 +1009,7 @@ fn solve_stokes(
         }
         *out = v;
     }
-    let mut pressure: Vec<f64> = x[po..]
+    let mut pressure: Vec<f64> = x[sys.offset[3]..]
         .iter()
         .zip(&sys.fluid)
         .map(|(p, &f)| if f { p * p_scale } else { 0.0 })
