@@ -62,7 +62,7 @@ fn coarsen(fine: &Stencil) -> Stencil {
                 c.active[ci] = true;
                 diag[ci] += fine.diag[f] as f64;
                 for (a, wa) in w.iter_mut().enumerate() {
-                    let wv = fine.w[a][f] as f64;
+                    let wv = fine.weight(a, [i, j, k]) as f64;
                     if wv == 0.0 {
                         continue;
                     }
@@ -167,7 +167,7 @@ impl CoarseSolver {
                 c / (op.shape[0] * op.shape[1]),
             ];
             for ax in 0..3 {
-                let wv = op.w[ax][c] as f64;
+                let wv = op.weight(ax, ijk) as f64;
                 if wv == 0.0 {
                     continue;
                 }

@@ -29,7 +29,12 @@ pub struct Stencil {
     pub active: Vec<bool>,
     pub diag: Vec<f32>,
     /// `w[a][c]`: coupling between node `c` and its `+a` neighbour (0 at a closed end).
+    /// Empty when [`Stencil::unit_weights`] is set.
     pub w: [Vec<f32>; 3],
+    /// The couplings are not stored: every two distinct active neighbours are coupled with
+    /// weight 1, every other pair with 0 (the fine MAC velocity operators, see
+    /// [`Stencil::use_unit_weights`]). Saves 12 bytes per node; the products are bit-identical.
+    pub unit_weights: bool,
 }
 
 impl Stencil {
@@ -42,7 +47,54 @@ impl Stencil {
             active: vec![false; n],
             diag: vec![1.0; n],
             w: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            unit_weights: false,
         }
+    }
+
+    /// Coupling weight between node `ijk` and its `+axis` neighbour, stored or derived.
+    pub fn weight(&self, axis: usize, ijk: [usize; 3]) -> f32 {
+        let c = self.index(ijk[0], ijk[1], ijk[2]);
+        if !self.unit_weights {
+            return self.w[axis][c];
+        }
+        match self.neighbour(ijk, axis, true) {
+            Some(q) if q != ijk && self.active[c] && self.active[self.index(q[0], q[1], q[2])] => {
+                1.0
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Drop the stored couplings when every one of them is the unit weight between two
+    /// distinct active neighbours (and zero otherwise), so that [`Stencil::weight`] derives
+    /// them from the active mask. Returns whether it did; an operator with any other weight
+    /// keeps them.
+    pub fn use_unit_weights(&mut self) -> bool {
+        if self.unit_weights {
+            return true;
+        }
+        let [nx, ny, nz] = self.shape;
+        let stored = std::mem::take(&mut self.w);
+        self.unit_weights = true;
+        let mut same = true;
+        'all: for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let c = self.index(i, j, k);
+                    for (a, wa) in stored.iter().enumerate() {
+                        if wa[c] != self.weight(a, [i, j, k]) {
+                            same = false;
+                            break 'all;
+                        }
+                    }
+                }
+            }
+        }
+        if !same {
+            self.unit_weights = false;
+            self.w = stored;
+        }
+        same
     }
 
     /// Number of nodes.
@@ -93,6 +145,10 @@ impl Stencil {
 
     /// `out[i] = Σ_neighbours w · x_neighbour` for the row (j, k).
     fn offdiag_row(&self, x: &[f64], j: usize, k: usize, out: &mut [f64]) {
+        if self.unit_weights {
+            self.offdiag_row_unit(x, j, k, out);
+            return;
+        }
         let [nx, ny, nz] = self.shape;
         let base = self.row_start(j, k);
         out.iter_mut().for_each(|v| *v = 0.0);
@@ -149,6 +205,61 @@ impl Stencil {
                 let xn = &x[nb..nb + nx];
                 for i in 0..nx {
                     out[i] += wr[i] as f64 * xn[i];
+                }
+            }
+        }
+    }
+
+    /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`]: the same
+    /// products in the same order, the weight `active[c] ∧ active[neighbour]` as 1.0 or 0.0.
+    fn offdiag_row_unit(&self, x: &[f64], j: usize, k: usize, out: &mut [f64]) {
+        let [nx, ny, nz] = self.shape;
+        let base = self.row_start(j, k);
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let act = &self.active[base..base + nx];
+        let xr = &x[base..base + nx];
+        let unit = |a: bool, b: bool| (a & b) as u8 as f64;
+        for i in 0..nx.saturating_sub(1) {
+            let wv = unit(act[i], act[i + 1]);
+            out[i] += wv * xr[i + 1];
+            out[i + 1] += wv * xr[i];
+        }
+        if self.periodic[0] && nx > 1 {
+            let wv = unit(act[nx - 1], act[0]);
+            out[nx - 1] += wv * xr[0];
+            out[0] += wv * xr[nx - 1];
+        }
+        for (axis, pos, n) in [(1usize, j, ny), (2usize, k, nz)] {
+            if n == 1 {
+                continue;
+            }
+            let up = if pos + 1 < n {
+                Some(pos + 1)
+            } else if self.periodic[axis] {
+                Some(0)
+            } else {
+                None
+            };
+            let down = if pos > 0 {
+                Some(pos - 1)
+            } else if self.periodic[axis] {
+                Some(n - 1)
+            } else {
+                None
+            };
+            let start = |p: usize| {
+                if axis == 1 {
+                    self.row_start(p, k)
+                } else {
+                    self.row_start(j, p)
+                }
+            };
+            for p in [up, down].into_iter().flatten() {
+                let nb = start(p);
+                let an = &self.active[nb..nb + nx];
+                let xn = &x[nb..nb + nx];
+                for i in 0..nx {
+                    out[i] += unit(act[i], an[i]) * xn[i];
                 }
             }
         }
@@ -293,6 +404,58 @@ mod tests {
             }
             for d in 0..n {
                 assert!((col[d] - expect[d]).abs() < 1e-12, "c={c} d={d}");
+            }
+        }
+    }
+
+    /// Unit weights derived from the mask give bit-identical products to stored ones, and an
+    /// operator with any other weight keeps its stored weights.
+    #[test]
+    fn unit_weights_match_stored_ones_bit_for_bit() {
+        for (shape, periodic) in [
+            ([6usize, 4, 3], [true, true, true]),
+            ([5, 2, 4], [false, true, false]),
+            ([1, 3, 2], [true, false, true]),
+        ] {
+            let mut s = Stencil::identity(shape, periodic);
+            let n = s.len();
+            for c in 0..n {
+                s.active[c] = (c * 5 + 3) % 7 > 1;
+                s.diag[c] = 6.5;
+            }
+            for k in 0..shape[2] {
+                for j in 0..shape[1] {
+                    for i in 0..shape[0] {
+                        let c = s.index(i, j, k);
+                        for a in 0..3 {
+                            if let Some(q) = s.neighbour([i, j, k], a, true) {
+                                let d = s.index(q[0], q[1], q[2]);
+                                if d != c && s.active[c] && s.active[d] {
+                                    s.couple(a, c, 1.0);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            let mut u = s.clone();
+            assert!(u.use_unit_weights() && u.w[0].is_empty());
+            let x: Vec<f64> = (0..n).map(|c| ((c * 37) % 11) as f64 - 4.3).collect();
+            let b: Vec<f64> = (0..n).map(|c| ((c * 13) % 5) as f64 + 0.7).collect();
+            let (mut y1, mut y2) = (vec![0.0; n], vec![0.0; n]);
+            s.apply(&x, &mut y1);
+            u.apply(&x, &mut y2);
+            assert_eq!(y1, y2);
+            s.residual(&x, &b, &mut y1);
+            u.residual(&x, &b, &mut y2);
+            assert_eq!(y1, y2);
+            s.jacobi(0.7, &x, &b, &mut y1);
+            u.jacobi(0.7, &x, &b, &mut y2);
+            assert_eq!(y1, y2);
+            if let Some(c) = (0..n).find(|&c| s.w[0][c] == 1.0) {
+                let mut t = s.clone();
+                t.w[0][c] = 2.0;
+                assert!(!t.use_unit_weights() && t.w[0][c] == 2.0 && !t.unit_weights);
             }
         }
     }

@@ -648,6 +648,9 @@ fn build_system(
         for (d, v) in sys.rhs[offset[a]..offset[a + 1]].iter_mut().zip(&rhs_a) {
             *d = *v as f32;
         }
+        // The couplings are all 1 between open faces (walls only change the diagonal): derive
+        // them from the open-face mask instead of storing 3 × f32 per face.
+        op.use_unit_weights();
         sys.mg.push(Multigrid::new(op, &params.multigrid));
     }
     sv.closed = closed_covered.get();
