@@ -64,8 +64,8 @@
 //! evaluated only once MINRES' cheap preconditioned-norm estimate is within 10× of it). Not converging within
 //! [`StokesParams::max_iterations`] is reported as `converged = false`.
 
-use super::linalg::{self, Control};
 use super::compact::Packed;
+use super::linalg::{self, Control};
 use super::multigrid::Multigrid;
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
@@ -219,7 +219,11 @@ impl System {
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         let o = self.coff;
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        let Scratch { a: xa, b: ya, p: pf } = &mut *guard;
+        let Scratch {
+            a: xa,
+            b: ya,
+            p: pf,
+        } = &mut *guard;
         self.packed[3].scatter(&x[o[3]..o[4]], pf);
         let (yu, yp) = y.split_at_mut(o[3]);
         yp.iter_mut().for_each(|v| *v = 0.0);
@@ -340,7 +344,11 @@ impl System {
             packed[3].gather(&self.p_scale, &mut ps);
             self.p_scale = ps;
         }
-        let comp = (0..3).map(|a| packed[a].full_len()).max().unwrap_or(0).max(cells);
+        let comp = (0..3)
+            .map(|a| packed[a].full_len())
+            .max()
+            .unwrap_or(0)
+            .max(cells);
         self.scratch = Mutex::new(Scratch {
             a: vec![0.0; comp],
             b: vec![0.0; comp],
