@@ -14,7 +14,10 @@
 //! rounded to `f32` once at assembly — the operator solved is that rounded, still symmetric
 //! one, and coarse levels (a preconditioner only) round their f64 sums again; arithmetic is
 //! `f64`. Inactive nodes (closed faces, solid cells) carry
-//! an identity row and zero couplings, so they stay at zero.
+//! an identity row and zero couplings, so they stay at zero. An operator whose couplings are
+//! all 1 between active neighbours (the fine MAC velocity operators) may drop them and derive
+//! them from the active mask ([`Stencil::use_unit_weights`]: 12 bytes less per node, the same
+//! products bit for bit).
 //!
 //! All kernels parallelise over z-planes; each output value is computed by one thread in a
 //! fixed order, so results are bit-identical for any thread count.

@@ -36,6 +36,15 @@
 //!   integer weights, all arithmetic in `f64`; the right-hand side (small integers) is
 //!   stored as `f32`.
 //!
+//! Memory: the MINRES vectors hold only the unknowns that can be non-zero — the open faces
+//! and the fluid cells ([`super::compact`], ≈ 48 % of all faces and cells for a 50 %-porous
+//! sphere packing); each operator product and preconditioner application scatters them into
+//! full-grid scratch buffers, runs the structured kernels and gathers the result. The left-out
+//! rows are identities with a zero right-hand side whose solution is exactly zero, so the
+//! iteration is the same; only the order of the reductions' partial sums changes (k agreed
+//! to 6e-16 relative at 128³). The fine velocity operators store no couplings (all 1 between
+//! open faces, derived from the mask: [`Stencil::use_unit_weights`]).
+//!
 //! Every kernel is rayon-parallel over z-planes and every reduction sums fixed 4096-element
 //! chunks in order, so results are bit-identical for any thread count.
 //!
