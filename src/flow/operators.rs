@@ -71,7 +71,8 @@ impl Stencil {
     /// Drop the stored couplings when every one of them is the unit weight between two
     /// distinct active neighbours (and zero otherwise), so that [`Stencil::weight`] derives
     /// them from the active mask. Returns whether it did; an operator with any other weight
-    /// keeps them.
+    /// keeps them. Its kernels then require the input vector to be zero on inactive nodes
+    /// (true of every vector the Stokes solver and the multigrid cycle pass in).
     pub fn use_unit_weights(&mut self) -> bool {
         if self.unit_weights {
             return true;
@@ -213,24 +214,26 @@ impl Stencil {
         }
     }
 
-    /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`]: the same
-    /// products in the same order, the weight `active[c] ∧ active[neighbour]` as 1.0 or 0.0.
+    /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`], for an `x`
+    /// that is zero on every inactive node (the invariant of every caller: inactive entries
+    /// enter as zero and every kernel keeps them zero). Then a coupling to an inactive
+    /// neighbour adds that neighbour's zero, as its stored weight 0 would, and only the rows
+    /// of inactive nodes need masking: the same sums in the same order, bit for bit (a sum
+    /// started from 0.0 does not see the sign of a zero term).
     fn offdiag_row_unit(&self, x: &[f64], j: usize, k: usize, out: &mut [f64]) {
         let [nx, ny, nz] = self.shape;
         let base = self.row_start(j, k);
         out.iter_mut().for_each(|v| *v = 0.0);
         let act = &self.active[base..base + nx];
         let xr = &x[base..base + nx];
-        let unit = |a: bool, b: bool| (a & b) as u8 as f64;
+        debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == 0.0));
         for i in 0..nx.saturating_sub(1) {
-            let wv = unit(act[i], act[i + 1]);
-            out[i] += wv * xr[i + 1];
-            out[i + 1] += wv * xr[i];
+            out[i] += xr[i + 1];
+            out[i + 1] += xr[i];
         }
         if self.periodic[0] && nx > 1 {
-            let wv = unit(act[nx - 1], act[0]);
-            out[nx - 1] += wv * xr[0];
-            out[0] += wv * xr[nx - 1];
+            out[nx - 1] += xr[0];
+            out[0] += xr[nx - 1];
         }
         for (axis, pos, n) in [(1usize, j, ny), (2usize, k, nz)] {
             if n == 1 {
@@ -259,11 +262,15 @@ impl Stencil {
             };
             for p in [up, down].into_iter().flatten() {
                 let nb = start(p);
-                let an = &self.active[nb..nb + nx];
                 let xn = &x[nb..nb + nx];
-                for i in 0..nx {
-                    out[i] += unit(act[i], an[i]) * xn[i];
+                for (o, v) in out.iter_mut().zip(xn) {
+                    *o += v;
                 }
+            }
+        }
+        for (o, &a) in out.iter_mut().zip(act) {
+            if !a {
+                *o = 0.0;
             }
         }
     }
@@ -443,7 +450,16 @@ mod tests {
             }
             let mut u = s.clone();
             assert!(u.use_unit_weights() && u.w[0].is_empty());
-            let x: Vec<f64> = (0..n).map(|c| ((c * 37) % 11) as f64 - 4.3).collect();
+            // Zero on inactive nodes, the unit-weight kernels' precondition.
+            let x: Vec<f64> = (0..n)
+                .map(|c| {
+                    if s.active[c] {
+                        ((c * 37) % 11) as f64 - 4.3
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
             let b: Vec<f64> = (0..n).map(|c| ((c * 13) % 5) as f64 + 0.7).collect();
             let (mut y1, mut y2) = (vec![0.0; n], vec![0.0; n]);
             s.apply(&x, &mut y1);
