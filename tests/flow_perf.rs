@@ -9,62 +9,11 @@ use calsim::flow::{
     darcy_permeability, tortuosity_factor, DiffusionParams, NativeStokes, PressurePreconditioner,
     StokesParams,
 };
-use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolver, VoxelGrid};
+use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolver};
 use std::time::Instant;
 
 mod common;
-use common::flow::sc_array;
-
-/// CPU seconds (user + system, all threads) of this process so far: robust against a loaded
-/// machine, unlike wall time.
-fn cpu_seconds() -> f64 {
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: getrusage writes into the struct we own.
-    unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
-    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
-    t(u.ru_utime) + t(u.ru_stime)
-}
-
-/// Overlapping spheres of radius `r` voxels at seeded random centres (periodic), added until
-/// the solid fraction reaches 1 − `porosity`.
-fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
-    let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
-    let mut s = seed;
-    let mut next = || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (s >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let mut solid = 0usize;
-    let target = ((1.0 - porosity) * g.len() as f64) as usize;
-    let ri = r.ceil() as i64;
-    while solid < target {
-        let c = [next() * n as f64, next() * n as f64, next() * n as f64];
-        for dk in -ri..=ri {
-            for dj in -ri..=ri {
-                for di in -ri..=ri {
-                    let p = [
-                        c[0].floor() as i64 + di,
-                        c[1].floor() as i64 + dj,
-                        c[2].floor() as i64 + dk,
-                    ];
-                    let d2: f64 = (0..3).map(|a| (p[a] as f64 + 0.5 - c[a]).powi(2)).sum();
-                    if d2 > r * r {
-                        continue;
-                    }
-                    let w = |v: i64| v.rem_euclid(n as i64) as usize;
-                    let idx = g.index(w(p[0]), w(p[1]), w(p[2]));
-                    if !g.solid[idx] {
-                        g.solid[idx] = true;
-                        solid += 1;
-                    }
-                }
-            }
-        }
-    }
-    g
-}
+use common::flow::{cpu_seconds, random_spheres, sc_array};
 
 /// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
 /// identity | diagonal | bfbt | auto), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
