@@ -18,7 +18,8 @@
 //!
 //! A row can also be *not judged* (`n/a`): when the native engine, re-run on the
 //! same input with a perturbation that should not matter (the DEM time step one
-//! ulp smaller), does not reproduce its own value to the tolerance, the input is
+//! ulp smaller), does not reproduce its own value to half the tolerance (the
+//! difference of the two engines carries the chaos of both), the input is
 //! too chaotic for the tolerance to be tested (a bed of a few dozen spheres before
 //! it jams; `docs/dem.md`). Such rows show both values and the self-spread, and
 //! count neither as pass nor as failure ([`CrossvalTable::mark_self_spread`]);
@@ -221,10 +222,13 @@ impl CrossvalTable {
     /// Attach the native engine's self-spread of `quantity` per degree
     /// (relative: |native − native re-run| / |native|, from a re-run whose only
     /// change is a perturbation that should not matter, e.g. the time step one
-    /// ulp smaller). A row whose spread exceeds its (relative) tolerance is
-    /// marked unresolvable: when the reference engine cannot reproduce its own
-    /// value to the tolerance, a difference from the other engine of that size
-    /// says nothing about either engine. Rows within tolerance stay passes.
+    /// ulp smaller). A failing row whose doubled spread exceeds its (relative)
+    /// tolerance is marked unresolvable: the difference of two engines on the same
+    /// chaotic input carries the chaos of both, and the external engine is taken to
+    /// be as sensitive as the native one (LIGGGHTS is, on the clump bed of
+    /// docs/dem.md), so with 2 × spread above the tolerance a difference of the
+    /// tolerance's size says nothing about either engine. Rows within tolerance
+    /// stay passes.
     pub fn mark_self_spread(&mut self, quantity: &str, spread_by_degree: &[(f64, f64)]) {
         for r in self.rows.iter_mut().filter(|r| r.quantity == quantity) {
             let Some(&(_, sp)) = spread_by_degree.iter().find(|(d, _)| *d == r.degree_pct) else {
@@ -232,9 +236,11 @@ impl CrossvalTable {
             };
             r.self_spread = Some(sp);
             let spread_exceeds = match r.tolerance_kind {
-                ToleranceKind::Relative => sp > r.tolerance,
+                ToleranceKind::Relative => 2.0 * sp > r.tolerance,
                 // An absolute tolerance is compared with the spread in the same units.
-                ToleranceKind::Absolute => r.native.is_some_and(|n| sp * n.abs() > r.tolerance),
+                ToleranceKind::Absolute => {
+                    r.native.is_some_and(|n| 2.0 * sp * n.abs() > r.tolerance)
+                }
             };
             r.unresolvable = !r.pass && spread_exceeds;
         }
@@ -533,7 +539,7 @@ impl std::fmt::Display for CrossvalTable {
         if unresolvable > 0 {
             writeln!(
                 f,
-                "{unresolvable} not judged (n/a): the native engine does not reproduce its own value to the tolerance there (self-spread)"
+                "{unresolvable} not judged (n/a): the native engine does not reproduce its own value to half the tolerance there (self-spread; the difference of the engines carries the chaos of both)"
             )?;
         }
         let judged = self.rows.len() - unresolvable;
@@ -639,10 +645,13 @@ mod tests {
             &Tolerances::default(),
         );
         assert!(!t.pass());
-        // A spread below the tolerance changes nothing: still a failure.
+        // A spread up to half the tolerance changes nothing: still a failure.
         t.mark_self_spread("permeability_m2", &[(10.0, 0.01)]);
         assert!(!t.pass());
         assert!(t.unresolvable().is_empty());
+        // Above half of it, the two engines' chaos together can reach the tolerance.
+        t.mark_self_spread("permeability_m2", &[(10.0, 0.015)]);
+        assert!(t.pass(), "{t}");
         // A spread above it: shown, not judged, the table passes.
         t.mark_self_spread("permeability_m2", &[(10.0, 0.3)]);
         assert!(t.pass(), "{t}");
