@@ -5,9 +5,14 @@
 //! reason when either is missing, fails under `CALSIM_REQUIRE_EXTERNAL=1`.
 //!
 //! What is expected, and why:
-//! - the DEM part (like for like) passes: porosity everywhere and the jammed
-//!   30 % pressure are judged; the 10 and 20 % pressures of so small a bed may be
-//!   "not judged" (native self-spread above the tolerance, `docs/dem.md`);
+//! - the DEM part (like for like) passes: porosity is judged everywhere; the
+//!   pressures of so small a bed (30 spheres) may be "not judged" at any degree
+//!   (twice the native self-spread above the tolerance, `docs/dem.md`). The 30 %
+//!   pressure used to be jammed (self-spread 0.1 %); since the calendering start
+//!   and the compat plate levers changed its native self-spread there is 9.7 %,
+//!   and LIGGGHTS' own 30 % pressure moved from 8.9e8 to 1.13e9 Pa with the same
+//!   changes and its deck's `pre no`: chaotic on both sides, so not a pinned
+//!   verdict;
 //! - the streamline tortuosities pass;
 //! - the permeability does not reach the 2 % engine agreement at the demo's 10
 //!   voxels per particle diameter: the native MAC scheme and OpenFOAM's
@@ -53,15 +58,15 @@ fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {
     let flow_rows = tables[1]["table"]["rows"].as_array().unwrap();
     assert_eq!(flow_rows.len(), 4 * 3 * 2, "{out}");
     // DEM part: every row passes, or (pressure only) is not judged because the
-    // native engine's own self-spread exceeds the tolerance on this 30-sphere bed;
-    // porosity and the jammed 30 % pressure are always judged.
+    // native engine's own self-spread is too large on this 30-sphere bed; porosity
+    // is always judged.
     let dem_rows = tables[0]["table"]["rows"].as_array().unwrap();
     assert_eq!(tables[0]["pass"], true, "{out}");
     for r in dem_rows {
-        let judged_only = r["quantity"] == "porosity" || r["degree_pct"] == 30.0;
-        if judged_only {
+        if r["quantity"] == "porosity" {
             assert_eq!(r["pass"], true, "DEM row beyond tolerance: {r}");
         } else {
+            assert_eq!(r["quantity"], "top_pressure_pa", "{r}");
             assert!(r["pass"] == true || r["unresolvable"] == true, "{r}");
         }
     }
