@@ -4,9 +4,9 @@
 //!
 //! Why: the Stokes unknowns on closed faces and solid cells are identically zero (identity
 //! rows with a zero right-hand side, see `stokes`), yet a Krylov vector over the full grid
-//! stores them. At 50 % porosity only ≈ 40 % of the faces and cells are open, so keeping the
-//! MINRES work vectors compact cuts their memory ≈ 2.5× — the largest item at 256³ (seven
-//! vectors of 67 M unknowns). The kernels stay structured: a vector is scattered into a full
+//! stores them. At 50 % porosity only about half of the faces and cells are open (48.5 % at
+//! 256³), so keeping the MINRES work vectors compact cuts their memory ≈ 2× — the largest
+//! item at 256³ (seven vectors of 67 M unknowns). The kernels stay structured: a vector is scattered into a full
 //! scratch buffer before a stencil product and gathered back after it.
 //!
 //! Layout: the kept nodes in increasing full index (x fastest), grouped by z-plane; each node

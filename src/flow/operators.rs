@@ -174,20 +174,7 @@ impl Stencil {
             if n == 1 {
                 continue;
             }
-            let up = if pos + 1 < n {
-                Some(pos + 1)
-            } else if self.periodic[axis] {
-                Some(0)
-            } else {
-                None
-            };
-            let down = if pos > 0 {
-                Some(pos - 1)
-            } else if self.periodic[axis] {
-                Some(n - 1)
-            } else {
-                None
-            };
+            let (up, down) = self.neighbour_planes(axis, pos, n);
             let start = |p: usize| {
                 if axis == 1 {
                     self.row_start(p, k)
@@ -212,6 +199,29 @@ impl Stencil {
                 }
             }
         }
+    }
+
+    /// The rows above and below position `pos` of `n` along `axis` (y or z): wrapped on a
+    /// periodic axis, `None` beyond a closed end.
+    #[inline]
+    fn neighbour_planes(
+        &self,
+        axis: usize,
+        pos: usize,
+        n: usize,
+    ) -> (Option<usize>, Option<usize>) {
+        let periodic = self.periodic[axis];
+        let up = if pos + 1 < n {
+            Some(pos + 1)
+        } else {
+            periodic.then_some(0)
+        };
+        let down = if pos > 0 {
+            Some(pos - 1)
+        } else {
+            periodic.then_some(n - 1)
+        };
+        (up, down)
     }
 
     /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`], for an `x`
@@ -239,20 +249,7 @@ impl Stencil {
             if n == 1 {
                 continue;
             }
-            let up = if pos + 1 < n {
-                Some(pos + 1)
-            } else if self.periodic[axis] {
-                Some(0)
-            } else {
-                None
-            };
-            let down = if pos > 0 {
-                Some(pos - 1)
-            } else if self.periodic[axis] {
-                Some(n - 1)
-            } else {
-                None
-            };
+            let (up, down) = self.neighbour_planes(axis, pos, n);
             let start = |p: usize| {
                 if axis == 1 {
                     self.row_start(p, k)
