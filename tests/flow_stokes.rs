@@ -7,32 +7,15 @@ use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowSolver, VoxelGrid};
 use std::f64::consts::{FRAC_PI_6, PI};
 
 mod common;
-use common::flow::{cpu_seconds, random_spheres, request, sc_array, MU, RHO};
+use common::flow::{random_spheres, request, sc_array, zick_homsy_drag, MU, RHO};
 
-/// Zick & Homsy dimensionless drag K = 2a²/(9 c k) of the native solve; the last value is CPU s.
+/// Zick & Homsy dimensionless drag K = 2a²/(9 c k) of the native solve, its MINRES iterations,
+/// whether it converged, and its CPU s.
 fn zick_homsy_k(n: usize, c: f64, threads: usize) -> (f64, usize, bool, f64) {
-    let h = 1e-6;
-    let (g, a) = sc_array(n, c, h);
-    let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
+    let (g, a) = sc_array(n, c, 1e-6);
     let solver = NativeStokes::new(StokesParams::default());
-    let cpu0 = cpu_seconds();
-    let (field, info) = solver
-        .solve(&request(
-            &g,
-            &fluid,
-            Axis::X,
-            BoundaryKind::Periodic,
-            threads,
-        ))
-        .unwrap();
-    let cpu = cpu_seconds() - cpu0;
-    let k = darcy_permeability(&field);
-    (
-        2.0 * a * a / (9.0 * c * k),
-        info.iterations,
-        info.converged,
-        cpu,
-    )
+    let (k, info, cpu) = zick_homsy_drag(&solver, &g, a, c, threads);
+    (k, info.iterations, info.converged, cpu)
 }
 
 #[test]

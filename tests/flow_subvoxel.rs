@@ -8,7 +8,7 @@ use calsim::model::{Axis, BoundaryKind, FlowSolveInfo, FlowSolver, VoxelGrid};
 use std::f64::consts::FRAC_PI_6;
 
 mod common;
-use common::flow::{cpu_seconds, request, sc_array};
+use common::flow::{cpu_seconds, request, sc_array, zick_homsy_drag};
 
 struct ZhRun {
     k_drag: f64,
@@ -16,39 +16,34 @@ struct ZhRun {
     cpu_s: f64,
 }
 
-/// Zick & Homsy dimensionless drag K = 2a²/(9 c k) along x, staircase or sub-voxel walls.
 /// The Zick & Homsy cell and its sphere (centre, radius) in m.
 fn sc_array_sphere(n: usize, c: f64, h: f64) -> (VoxelGrid, ([f64; 3], f64)) {
     let (g, a) = sc_array(n, c, h);
     (g, ([0.5 * n as f64 * h; 3], a))
 }
 
+/// Zick & Homsy dimensionless drag K = 2a²/(9 c k) along x, staircase or sub-voxel walls.
 fn zick_homsy(n: usize, c: f64, subvoxel: bool, params: StokesParams, threads: usize) -> ZhRun {
-    let h = 1e-6;
-    let (g, sphere) = sc_array_sphere(n, c, h);
-    let a = sphere.1;
-    let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
+    let (g, sphere) = sc_array_sphere(n, c, 1e-6);
     let mut solver = NativeStokes::new(params);
     if subvoxel {
         solver = solver.with_surfaces(SolidSurfaces::from_spheres(&g, &[sphere], [true; 3]));
     }
-    let cpu0 = cpu_seconds();
-    let (field, info) = solver
-        .solve(&request(
-            &g,
-            &fluid,
-            Axis::X,
-            BoundaryKind::Periodic,
-            threads,
-        ))
-        .unwrap();
-    let cpu_s = cpu_seconds() - cpu0;
-    let k = darcy_permeability(&field);
+    let (k_drag, info, cpu_s) = zick_homsy_drag(&solver, &g, sphere.1, c, threads);
     ZhRun {
-        k_drag: 2.0 * a * a / (9.0 * c * k),
+        k_drag,
         info,
         cpu_s,
     }
+}
+
+/// The comma-separated numbers of the environment variable `var`, or of `default`.
+fn env_list(var: &str, default: &str) -> Vec<f64> {
+    std::env::var(var)
+        .unwrap_or_else(|_| default.into())
+        .split(',')
+        .map(|s| s.trim().parse().unwrap())
+        .collect()
 }
 
 const ZH: [(f64, f64); 2] = [(0.216, 7.442), (FRAC_PI_6, 42.1)];
@@ -114,15 +109,8 @@ fn zick_homsy_subvoxel_beats_staircase_at_n8_n16() {
 #[test]
 #[ignore]
 fn zick_homsy_subvoxel_convergence_table() {
-    let list = |var: &str, default: &str| -> Vec<f64> {
-        std::env::var(var)
-            .unwrap_or_else(|_| default.into())
-            .split(',')
-            .map(|s| s.trim().parse().unwrap())
-            .collect()
-    };
-    let ns = list("CALSIM_SV_N", "8,16,32,48,64");
-    let mins = list("CALSIM_SV_MIN", "0.1");
+    let ns = env_list("CALSIM_SV_N", "8,16,32,48,64");
+    let mins = env_list("CALSIM_SV_MIN", "0.1");
     println!("| c | N | walls | θ_min | K | error | MINRES it | CPU s | wall terms |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for (c, k_ref) in ZH {
@@ -402,16 +390,9 @@ fn demo_packing_staircase_vs_subvoxel() {
     let case = calsim::case::load::load_case(&dir.join("case.resolved.toml"))
         .unwrap()
         .case;
-    let list = |var: &str, default: &str| -> Vec<f64> {
-        std::env::var(var)
-            .unwrap_or_else(|_| default.into())
-            .split(',')
-            .map(|s| s.trim().parse().unwrap())
-            .collect()
-    };
-    let degrees = list("CALSIM_SV_DEGREES", "0,30");
-    let sizes = list("CALSIM_SV_SIZES", "1,0.5");
-    let min_theta = list("CALSIM_SV_MIN", "0.1")[0];
+    let degrees = env_list("CALSIM_SV_DEGREES", "0,30");
+    let sizes = env_list("CALSIM_SV_SIZES", "1,0.5");
+    let min_theta = env_list("CALSIM_SV_MIN", "0.1")[0];
     let axes: Vec<Axis> = std::env::var("CALSIM_SV_AXES")
         .unwrap_or_else(|_| "x,y,z".into())
         .split(',')

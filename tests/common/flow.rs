@@ -1,9 +1,11 @@
 //! Inputs shared by the flow tests: the Zick & Homsy simple cubic array image
-//! ([`sc_array`]), a seeded random overlapping-sphere image ([`random_spheres`]), a
-//! native flow request with the project's test fluid ([`request`]), and the process
-//! CPU time for cost comparisons ([`cpu_seconds`]).
+//! ([`sc_array`]) and its drag under a given solver ([`zick_homsy_drag`]), a seeded
+//! random overlapping-sphere image ([`random_spheres`]), a native flow request with the
+//! project's test fluid ([`request`]), and the process CPU time for cost comparisons
+//! ([`cpu_seconds`]).
 
-use calsim::model::{Axis, BoundaryKind, FlowRequest, VoxelGrid};
+use calsim::flow::{darcy_permeability, NativeStokes};
+use calsim::model::{Axis, BoundaryKind, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid};
 use std::f64::consts::PI;
 
 /// Test fluid: an electrolyte-like viscosity (Pa s) and density (kg/m³).
@@ -25,6 +27,32 @@ pub fn sc_array(n: usize, c: f64, h: f64) -> (VoxelGrid, f64) {
         g.solid[idx] = d2 <= a * a;
     }
     (g, a * h)
+}
+
+/// Zick & Homsy dimensionless drag K = 2a²/(9 c k) of `solver` on the array `g` of
+/// [`sc_array`] (sphere radius `a` in m, solid fraction `c`), periodic flow along x; with
+/// the solve's info and its CPU seconds.
+pub fn zick_homsy_drag(
+    solver: &NativeStokes,
+    g: &VoxelGrid,
+    a: f64,
+    c: f64,
+    threads: usize,
+) -> (f64, FlowSolveInfo, f64) {
+    let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
+    let cpu0 = cpu_seconds();
+    let (field, info) = solver
+        .solve(&request(
+            g,
+            &fluid,
+            Axis::X,
+            BoundaryKind::Periodic,
+            threads,
+        ))
+        .unwrap();
+    let cpu = cpu_seconds() - cpu0;
+    let k = darcy_permeability(&field);
+    (2.0 * a * a / (9.0 * c * k), info, cpu)
 }
 
 /// A creeping-flow request (Re 1e-3, 4 reservoir layers, no work directory).
