@@ -401,32 +401,30 @@ fn cell_faces(sys: &System, c: [usize; 3], a: usize) -> [usize; 2] {
 /// channel one voxel wide it drops to ~0.2, where the identity would over-weight the pressure.
 /// Returns its inverse (1 for solid cells and cells without open faces).
 fn schur_diagonal(sys: &System) -> Vec<f64> {
-    let n = sys.n;
     let mut out = vec![1.0; sys.cells()];
-    for k in 0..n[2] {
-        for j in 0..n[1] {
-            for i in 0..n[0] {
-                let c = [i, j, k];
-                let ci = cell_index(n, c);
-                if !sys.fluid[ci] {
-                    continue;
-                }
-                let mut s = 0.0;
-                for a in 0..3 {
-                    let op = sys.mg[a].fine();
-                    for fi in cell_faces(sys, c, a) {
-                        if op.active[fi] {
-                            s += 1.0 / op.diag[fi] as f64;
-                        }
-                    }
-                }
-                if s > 0.0 {
-                    out[ci] = 1.0 / s;
+    for (c, ci) in fluid_cells(sys) {
+        let mut s = 0.0;
+        for a in 0..3 {
+            let op = sys.mg[a].fine();
+            for fi in cell_faces(sys, c, a) {
+                if op.active[fi] {
+                    s += 1.0 / op.diag[fi] as f64;
                 }
             }
         }
+        if s > 0.0 {
+            out[ci] = 1.0 / s;
+        }
     }
     out
+}
+
+/// The fluid cells of `sys` as (coordinates, index), in index order (x fastest).
+fn fluid_cells(sys: &System) -> impl Iterator<Item = ([usize; 3], usize)> + '_ {
+    let n = sys.n;
+    (0..sys.cells())
+        .filter(|&ci| sys.fluid[ci])
+        .map(move |ci| ([ci % n[0], (ci / n[0]) % n[1], ci / (n[0] * n[1])], ci))
 }
 
 /// Build the lattice-unit system: extended fluid mask, operators, right-hand side.
@@ -675,26 +673,15 @@ fn build_system(
     if surfaces.is_some() {
         // A fluid cell left without any open face (all closed above) has no continuity
         // equation: treat it as solid (identity pressure row), and count it.
-        let n = sys.n;
-        let mut isolated = Vec::new();
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let c = [i, j, k];
-                    let ci = cell_index(n, c);
-                    if !sys.fluid[ci] {
-                        continue;
-                    }
-                    let any_open = (0..3).any(|a| {
-                        let op = sys.mg[a].fine();
-                        cell_faces(&sys, c, a).iter().any(|&fi| op.active[fi])
-                    });
-                    if !any_open {
-                        isolated.push(ci);
-                    }
-                }
-            }
-        }
+        let isolated: Vec<usize> = fluid_cells(&sys)
+            .filter(|&(c, _)| {
+                !(0..3).any(|a| {
+                    let op = sys.mg[a].fine();
+                    cell_faces(&sys, c, a).iter().any(|&fi| op.active[fi])
+                })
+            })
+            .map(|(_, ci)| ci)
+            .collect();
         sv.isolated = isolated.len();
         for ci in isolated {
             sys.fluid[ci] = false;
