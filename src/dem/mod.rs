@@ -156,17 +156,39 @@ pub fn run(params: &DemParams, progress: &mut dyn FnMut(DemProgress)) -> Result<
     let column = settle::insert(&mut sys, params, &templates, &counts)?;
     let (settle_steps, warn) = settle::settle(&mut sys, params, column, progress);
     check_finite(&sys)?;
-    let formed = form_bonds(params, &mut sys, progress);
-    let cal = calender::calender(&mut sys, params, progress);
-    check_finite(&sys)?;
+    bond_and_calender(
+        params,
+        &mut sys,
+        progress,
+        settle_steps,
+        vol_err,
+        warn.into_iter().collect(),
+        started,
+    )
+}
+
+/// What [`run`] and [`calender_from`] do once the bed is settled: form the bonds,
+/// calender, check the state is finite, and assemble the output.
+fn bond_and_calender(
+    params: &DemParams,
+    sys: &mut System,
+    progress: &mut dyn FnMut(DemProgress),
+    settle_steps: u64,
+    clump_volume_error: Option<f64>,
+    warnings: Vec<String>,
+    started: std::time::Instant,
+) -> Result<DemOutput> {
+    let formed = form_bonds(params, sys, progress);
+    let cal = calender::calender(sys, params, progress);
+    check_finite(sys)?;
     Ok(finish(
         params,
-        &sys,
+        sys,
         cal,
         settle_steps,
         formed,
-        vol_err,
-        warn.into_iter().collect(),
+        clump_volume_error,
+        warnings,
         started,
     ))
 }
@@ -186,19 +208,7 @@ pub fn calender_from(
 ) -> Result<DemOutput> {
     let started = std::time::Instant::now();
     let (mut sys, vol_err) = system_from(params, settled)?;
-    let formed = form_bonds(params, &mut sys, progress);
-    let cal = calender::calender(&mut sys, params, progress);
-    check_finite(&sys)?;
-    Ok(finish(
-        params,
-        &sys,
-        cal,
-        0,
-        formed,
-        vol_err,
-        Vec::new(),
-        started,
-    ))
+    bond_and_calender(params, &mut sys, progress, 0, vol_err, Vec::new(), started)
 }
 
 /// The system [`calender_from`] calenders: the bodies of `settled` placed as described
