@@ -96,11 +96,7 @@ fn native_vs_liggghts_throughput() {
     );
 
     // Multi-sphere deck: the same case run end to end by each engine.
-    let mut case = preset_case("ellipsoid-12um").unwrap();
-    case.calendering.degrees_pct = vec![0.0, 10.0];
-    case.dem.speed_scale = 200.0;
-    case.dem.max_settle_time_s = 2e-5;
-    let case = like_for_like_case(&case).unwrap();
+    let case = multisphere_deck_case();
     let np = calsim::dem::DemParams::from_case(&case);
     let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
     let lp = LiggghtsParams::from_case(&case).unwrap();
@@ -197,14 +193,20 @@ fn thread_cpu_s() -> f64 {
 /// `ellipsoid-12um` deck of `native_vs_liggghts_throughput`, with a fingerprint of the
 /// 10 % packing.
 /// `RAYON_NUM_THREADS=1 cargo test --test dem_bench native_multisphere_deck -- --ignored --nocapture`
-#[test]
-#[ignore = "benchmark: native multi-sphere deck only"]
-fn native_multisphere_deck() {
+/// The multi-sphere deck: `ellipsoid-12um` settled (≤ 2e-5 s) and calendered to 10 % at
+/// 200 × the case speed, like for like.
+fn multisphere_deck_case() -> calsim::case::Case {
     let mut case = preset_case("ellipsoid-12um").unwrap();
     case.calendering.degrees_pct = vec![0.0, 10.0];
     case.dem.speed_scale = 200.0;
     case.dem.max_settle_time_s = 2e-5;
-    let case = like_for_like_case(&case).unwrap();
+    like_for_like_case(&case).unwrap()
+}
+
+#[test]
+#[ignore = "benchmark: native multi-sphere deck only"]
+fn native_multisphere_deck() {
+    let case = multisphere_deck_case();
     let np = calsim::dem::DemParams::from_case(&case);
     let cpu0 = thread_cpu_s();
     let nat = calsim::dem::run(&np, &mut |_| {}).unwrap();
