@@ -39,7 +39,8 @@ fn golden(name: &str, p: &LiggghtsParams) -> Option<Curve> {
     };
     deck::write_golden(p, &g, dir.path()).unwrap();
     let cmd = ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt"))
-        .args(["-in", "in.golden"]);
+        .args(["-in", "in.golden"])
+        .envs(tools::liggghts_env());
     runner::run(&cmd, &mut |_| {}).unwrap();
     let frames = read_dump(&dir.path().join("golden.dump")).unwrap();
     let pair = EepaPair::new(

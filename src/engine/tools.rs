@@ -68,6 +68,18 @@ pub fn openfoam_env() -> Vec<(String, String)> {
     )]
 }
 
+/// Environment for a LIGGGHTS process. Debian's LIGGGHTS is linked with Open MPI 4, whose
+/// singleton start (a binary run without `mpirun`) forks an `orted` daemon; when that fails
+/// (seen here after an interrupted run: "Unable to start a daemon on the local node") the run
+/// dies in `MPI_Init` before reading its deck. calsim runs LIGGGHTS as one process, which needs
+/// no daemon, so it asks Open MPI to start the singleton isolated.
+pub fn liggghts_env() -> Vec<(String, String)> {
+    vec![(
+        "OMPI_MCA_ess_singleton_isolated".to_string(),
+        "1".to_string(),
+    )]
+}
+
 /// The Python interpreter with PyBaMM.
 pub fn pybamm_python() -> Option<PathBuf> {
     if let Some(p) = std::env::var_os("CALSIM_PYTHON") {

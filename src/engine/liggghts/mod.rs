@@ -121,8 +121,9 @@ fn run_deck(
     })?;
     clear_outputs(dir)?;
     let log = log_dir.join(format!("dem-{}.log", deck_name.trim_start_matches("in.")));
-    let mut cmd =
-        ExternalCommand::new(&exe, dir, &log).args(["-in", deck_name, "-log", "log.liggghts"]);
+    let mut cmd = ExternalCommand::new(&exe, dir, &log)
+        .args(["-in", deck_name, "-log", "log.liggghts"])
+        .envs(tools::liggghts_env());
     if let Some(t) = params.timeout_s {
         cmd = cmd.timeout(Duration::from_secs_f64(t));
     }
