@@ -67,7 +67,7 @@ impl NeighbourList {
             } else {
                 0.0
             };
-            let ncz = ((span / cut).floor() as usize + 1).clamp(1, n);
+            let ncz = ((span / cut).floor().min(n as f64) as usize + 1).clamp(1, n);
             let wz = (span / ncz as f64).max(cut);
             let cell_of = |p: &V3| -> (usize, usize, usize) {
                 let cx = ((p[0] / wxy) as usize).min(ncx - 1);
@@ -166,6 +166,17 @@ pub fn incidence(n: usize, pairs: &[[u32; 2]]) -> (Vec<u32>, Vec<u32>) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sphere flung very far (an unstable run, before the finiteness check stops it)
+    /// must not overflow the z-layer count: the pair of neighbours is still found.
+    #[test]
+    fn a_sphere_far_away_does_not_overflow_the_layers() {
+        let pbox = PeriodicBox { side: 30e-6 };
+        let pos = vec![[5e-6, 5e-6, 5e-6], [5e-6, 5e-6, 12e-6], [5e-6, 5e-6, 1e300]];
+        let mut nl = NeighbourList::new(0.5e-6);
+        nl.rebuild(&pos, &[4e-6; 3], &[0, 1, 2], &pbox);
+        assert_eq!(nl.pairs, vec![[0u32, 1]]);
+    }
 
     /// The cell list finds exactly the pairs a brute-force search finds, across the
     /// periodic boundary and with few cells per side.
