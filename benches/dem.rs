@@ -5,21 +5,12 @@
 
 use calsim::dem::params::Shape;
 use calsim::dem::system::System;
-use calsim::dem::{settle, timestep, DemParams};
+use calsim::dem::{settle, DemParams};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 fn bed(p: &DemParams) -> System {
     let (ts, counts, _) = settle::templates(p).unwrap();
-    let r_min = ts
-        .iter()
-        .flat_map(|t| t.spheres.iter().map(|s| s.1))
-        .fold(f64::INFINITY, f64::min);
-    let m_min = ts
-        .iter()
-        .map(|t| t.volume_m3 * 4740.0)
-        .fold(f64::INFINITY, f64::min);
-    let mut sys = System::new(p, timestep::choose(p, r_min, m_min), 1.0);
-    sys.set_skin(p.skin_ratio * r_min);
+    let mut sys = calsim::dem::new_system(p, &ts);
     let top = settle::insert(&mut sys, p, &ts, &counts).unwrap();
     sys.gravity = p.gravity_m_s2 * p.settle_gravity_scale;
     sys.plates.top_z = top + 20e-6;

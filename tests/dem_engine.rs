@@ -39,7 +39,7 @@ fn energy_is_conserved_without_damping() {
     // A tenth of the default step: the Hertz force's δ^½ stiffness at contact onset
     // gives Verlet an O(Δt^2.5) energy error per collision (measured: 1.5e-4, 2.3e-6,
     // 3.5e-7 per two collisions at 1 m/s for 1, ½, ¼ of the default step).
-    let dt = 0.1 * dem::timestep::choose(&p, r, 1.0);
+    let dt = 0.1 * dem::timestep::choose(&p, r, 1.0, false);
     let mut sys = System::new(&p, dt, 26e-6);
     sys.gravity = 0.0;
     sys.set_skin(0.5e-6);

@@ -49,8 +49,9 @@ use system::System;
 use crate::model::{ClumpLayout, Packing};
 use crate::{Error, Result};
 
-/// The skin, time step and system for a set of templates.
-fn new_system(params: &DemParams, templates: &[Template]) -> System {
+/// The skin, time step and system for a set of templates (settling and the benchmark
+/// start from it).
+pub fn new_system(params: &DemParams, templates: &[Template]) -> System {
     let r_min = templates
         .iter()
         .flat_map(|t| t.spheres.iter().map(|s| s.1))
@@ -59,7 +60,8 @@ fn new_system(params: &DemParams, templates: &[Template]) -> System {
         .iter()
         .map(|t| t.volume_m3 * params.effective_density_kg_m3())
         .fold(f64::INFINITY, f64::min);
-    let dt = timestep::choose(params, r_min, m_min);
+    let clumps = templates.iter().any(|t| t.spheres.len() > 1);
+    let dt = timestep::choose(params, r_min, m_min, clumps);
     let mut sys = System::new(params, dt, 1.0);
     sys.set_skin(params.skin_ratio * r_min);
     sys

@@ -8,10 +8,26 @@
 //! In `liggghts_compat` mode the normal dashpot uses k1 as a linear stiffness and is
 //! strongly over-damped, so the explicit dashpot limit `Δt ≤ safety × 2 m*/γ_n`
 //! (γ_n = √(4 m* k1 / (1 + (π/ln e)²)), R* = R_min/2, m* = m_min/2) is applied too —
-//! about 1e-10 s for 10 µm spheres, LIGGGHTS' own step. Default safety 0.2. A fixed
+//! about 1e-10 s for 10 µm spheres, LIGGGHTS' own step. Default safety 0.2. Multi-sphere
+//! clumps take [`CLUMP_STEP_FACTOR`] of that step (measured, see there). A fixed
 //! `timestep_s` in the case overrides the rule.
 
 use super::params::DemParams;
+
+/// The fraction of the sphere rule's step that beds of multi-sphere clumps get.
+///
+/// Why: the Rayleigh step of the smallest sub-sphere stands for one sphere's contact, but a
+/// clump's body collects the contacts of all its sub-spheres (a clump lying on the plate or
+/// on a neighbour touches with several at once), and a contact at a tip acts on the body's
+/// rotation through a long lever, so the effective mass per contact is smaller than the
+/// sphere's the rule assumes. Measured with `calsim run --stop-after dem` (seed contacts,
+/// bonds on, default speed; scripts/dem-presets.sh, docs/dem.md): at the sphere rule
+/// `ellipsoid-12um` (8.47e-10 s) and `ellipsoid-10um` (7.06e-10 s) never reached the
+/// settling criterion and blew up after 3.0e-4 and 3.3e-4 s of settling; `ellipsoid-12um` at
+/// 0.75 of the rule also blew up (2.9e-4 s), at 0.5 it settled in 1.3e-4 s and reached 30 %
+/// with every body. 0.4 keeps a margin below the stable 0.5. An empirical margin, like
+/// LIGGGHTS' (`engine::liggghts::params::clump_timestep`), not a derived bound.
+pub const CLUMP_STEP_FACTOR: f64 = 0.4;
 
 /// Rayleigh critical time step of a sphere of radius `r`.
 pub fn rayleigh(r: f64, density: f64, shear_modulus: f64, poisson: f64) -> f64 {
@@ -19,8 +35,8 @@ pub fn rayleigh(r: f64, density: f64, shear_modulus: f64, poisson: f64) -> f64 {
 }
 
 /// The time step for `params` whose smallest sphere has radius `r_min` and lightest
-/// body mass `m_min`.
-pub fn choose(params: &DemParams, r_min: f64, m_min: f64) -> f64 {
+/// body mass `m_min`; `clumps` when any body is a multi-sphere clump.
+pub fn choose(params: &DemParams, r_min: f64, m_min: f64, clumps: bool) -> f64 {
     if let Some(dt) = params.timestep_s {
         return dt;
     }
@@ -49,6 +65,9 @@ pub fn choose(params: &DemParams, r_min: f64, m_min: f64) -> f64 {
         let k = params.bonds.normal_stiffness_n_m3 * std::f64::consts::PI * rb * rb;
         let w = (k / (0.5 * m_min)).sqrt();
         dt = dt.min(params.timestep_safety * 2.0 / w);
+    }
+    if clumps {
+        dt *= CLUMP_STEP_FACTOR;
     }
     dt
 }
