@@ -25,8 +25,10 @@ struct Level {
 #[derive(Debug, Clone)]
 struct CoarseSolver {
     nodes: Vec<usize>,
-    /// Lower-triangular factor, row-major n×n; `None` when the factorisation failed
-    /// (then Jacobi sweeps are used).
+    /// Transpose Lᵀ of the lower-triangular Cholesky factor, row-major n×n: both
+    /// substitutions then read contiguous rows (of Lᵀ) instead of columns strided by n, with
+    /// the same operations in the same order; `None` when the factorisation failed (then
+    /// Jacobi sweeps are used).
     factor: Option<Vec<f64>>,
 }
 
@@ -201,31 +203,42 @@ impl CoarseSolver {
                 a[i * n + j] = s / d;
             }
         }
-        CoarseSolver {
-            nodes,
-            factor: ok.then_some(a),
-        }
+        let factor = ok.then(|| {
+            let mut lt = vec![0.0f64; n * n];
+            for i in 0..n {
+                for k in 0..=i {
+                    lt[k * n + i] = a[i * n + k];
+                }
+            }
+            lt
+        });
+        CoarseSolver { nodes, factor }
     }
 
     fn solve(&self, op: &Stencil, b: &[f64], x: &mut [f64]) {
         x.iter_mut().for_each(|v| *v = 0.0);
         let n = self.nodes.len();
         match &self.factor {
-            Some(l) => {
+            Some(lt) => {
                 let mut y: Vec<f64> = self.nodes.iter().map(|&c| b[c]).collect();
-                for i in 0..n {
-                    let mut s = y[i];
-                    for k in 0..i {
-                        s -= l[i * n + k] * y[k];
+                // Forward substitution column by column: y[i] still receives its terms
+                // l_ik·y_k in ascending k, as in the row-wise form, but the inner loop runs
+                // over independent i (vectorisable) along a row of Lᵀ.
+                for k in 0..n {
+                    let yk = y[k] / lt[k * n + k];
+                    y[k] = yk;
+                    let col = &lt[k * n + k + 1..(k + 1) * n];
+                    for (yi, lik) in y[k + 1..].iter_mut().zip(col) {
+                        *yi -= lik * yk;
                     }
-                    y[i] = s / l[i * n + i];
                 }
                 for i in (0..n).rev() {
                     let mut s = y[i];
+                    let row = &lt[i * n..(i + 1) * n];
                     for k in (i + 1)..n {
-                        s -= l[k * n + i] * y[k];
+                        s -= row[k] * y[k];
                     }
-                    y[i] = s / l[i * n + i];
+                    y[i] = s / lt[i * n + i];
                 }
                 for (p, &c) in self.nodes.iter().enumerate() {
                     x[c] = y[p];
