@@ -40,6 +40,24 @@ pub struct Stencil {
     pub unit_weights: bool,
 }
 
+/// Per-thread row buffers of the stencil kernels: the off-diagonal sums of one row and a
+/// row of zeros standing in for a missing neighbour row.
+struct RowScratch {
+    off: Vec<f64>,
+    zx: Vec<f64>,
+    zw: Vec<f32>,
+}
+
+impl RowScratch {
+    fn new(nx: usize) -> Self {
+        RowScratch {
+            off: vec![0.0; nx],
+            zx: vec![0.0; nx],
+            zw: vec![0.0; nx],
+        }
+    }
+}
+
 impl Stencil {
     /// All-inactive operator of a shape (identity); builders then fill it.
     pub fn identity(shape: [usize; 3], periodic: [bool; 3]) -> Self {
@@ -147,60 +165,6 @@ impl Stencil {
         self.shape[0] * (j + self.shape[1] * k)
     }
 
-    /// `out[i] = Σ_neighbours w · x_neighbour` for the row (j, k).
-    fn offdiag_row(&self, x: &[f64], j: usize, k: usize, out: &mut [f64]) {
-        if self.unit_weights {
-            self.offdiag_row_unit(x, j, k, out);
-            return;
-        }
-        let [nx, ny, nz] = self.shape;
-        let base = self.row_start(j, k);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        let w0 = &self.w[0][base..base + nx];
-        let xr = &x[base..base + nx];
-        for i in 0..nx.saturating_sub(1) {
-            let wv = w0[i] as f64;
-            out[i] += wv * xr[i + 1];
-            out[i + 1] += wv * xr[i];
-        }
-        if self.periodic[0] && nx > 1 {
-            let wv = w0[nx - 1] as f64;
-            out[nx - 1] += wv * xr[0];
-            out[0] += wv * xr[nx - 1];
-        }
-        // y and z: a coupling to the +neighbour row is stored here, to the −neighbour there.
-        let rows = [(1usize, j, ny, &self.w[1]), (2usize, k, nz, &self.w[2])];
-        for (axis, pos, n, wa) in rows {
-            if n == 1 {
-                continue;
-            }
-            let (up, down) = self.neighbour_planes(axis, pos, n);
-            let start = |p: usize| {
-                if axis == 1 {
-                    self.row_start(p, k)
-                } else {
-                    self.row_start(j, p)
-                }
-            };
-            if let Some(p) = up {
-                let nb = start(p);
-                let wr = &wa[base..base + nx];
-                let xn = &x[nb..nb + nx];
-                for i in 0..nx {
-                    out[i] += wr[i] as f64 * xn[i];
-                }
-            }
-            if let Some(p) = down {
-                let nb = start(p);
-                let wr = &wa[nb..nb + nx];
-                let xn = &x[nb..nb + nx];
-                for i in 0..nx {
-                    out[i] += wr[i] as f64 * xn[i];
-                }
-            }
-        }
-    }
-
     /// The rows above and below position `pos` of `n` along `axis` (y or z): wrapped on a
     /// periodic axis, `None` beyond a closed end.
     #[inline]
@@ -224,28 +188,15 @@ impl Stencil {
         (up, down)
     }
 
-    /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`], for an `x`
-    /// that is zero on every inactive node (the invariant of every caller: inactive entries
-    /// enter as zero and every kernel keeps them zero). Then a coupling to an inactive
-    /// neighbour adds that neighbour's zero, as its stored weight 0 would, and only the rows
-    /// of inactive nodes need masking: the same sums in the same order, bit for bit (a sum
-    /// started from 0.0 does not see the sign of a zero term).
-    fn offdiag_row_unit(&self, x: &[f64], j: usize, k: usize, out: &mut [f64]) {
-        let [nx, ny, nz] = self.shape;
+    /// The y/z neighbour rows of row (j, k) in the order their terms are summed (y up,
+    /// y down, z up, z down), as start indices: the row whose value enters, and the row whose
+    /// stored weight is the coupling (this row's own for an `up` neighbour, the neighbour's
+    /// for a `down` one); `None` for a missing neighbour (closed end, or an axis one node long).
+    fn yz_rows(&self, j: usize, k: usize) -> [Option<(usize, usize)>; 4] {
+        let [_, ny, nz] = self.shape;
         let base = self.row_start(j, k);
-        out.iter_mut().for_each(|v| *v = 0.0);
-        let act = &self.active[base..base + nx];
-        let xr = &x[base..base + nx];
-        debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == 0.0));
-        for i in 0..nx.saturating_sub(1) {
-            out[i] += xr[i + 1];
-            out[i + 1] += xr[i];
-        }
-        if self.periodic[0] && nx > 1 {
-            out[nx - 1] += xr[0];
-            out[0] += xr[nx - 1];
-        }
-        for (axis, pos, n) in [(1usize, j, ny), (2usize, k, nz)] {
+        let mut rows = [None; 4];
+        for (slot, (axis, pos, n)) in [(1usize, j, ny), (2usize, k, nz)].into_iter().enumerate() {
             if n == 1 {
                 continue;
             }
@@ -257,22 +208,119 @@ impl Stencil {
                     self.row_start(j, p)
                 }
             };
-            for p in [up, down].into_iter().flatten() {
-                let nb = start(p);
-                let xn = &x[nb..nb + nx];
-                for (o, v) in out.iter_mut().zip(xn) {
-                    *o += v;
-                }
-            }
+            rows[2 * slot] = up.map(|p| (start(p), base));
+            rows[2 * slot + 1] = down.map(|p| (start(p), start(p)));
         }
-        for (o, &a) in out.iter_mut().zip(act) {
-            if !a {
-                *o = 0.0;
-            }
-        }
+        rows
     }
 
-    /// Run `f(row_base, j, k, offdiag_row, out_row)` for every row in parallel over z-planes.
+    /// `out[i] = Σ_neighbours w · x_neighbour` for the row (j, k), in one pass over the row.
+    ///
+    /// Each value is summed in the order of a term-by-term accumulation from 0.0 (x below,
+    /// x above, the periodic x wrap, y up, y down, z up, z down), so the sums are the same
+    /// bit for bit; a missing neighbour adds a row of zeros (`RowScratch::zx`/`zw`), which
+    /// can only turn a −0.0 sum into +0.0.
+    fn offdiag_row(&self, x: &[f64], j: usize, k: usize, rs: &mut RowScratch) {
+        if self.unit_weights {
+            self.offdiag_row_unit(x, j, k, rs);
+            return;
+        }
+        let nx = self.shape[0];
+        let base = self.row_start(j, k);
+        let rows = self.yz_rows(j, k);
+        let RowScratch { off, zx, zw } = rs;
+        let nb = |slot: usize| -> (&[f64], &[f32]) {
+            match rows[slot] {
+                Some((xs, ws)) => (&x[xs..xs + nx], &self.w[1 + slot / 2][ws..ws + nx]),
+                None => (&zx[..nx], &zw[..nx]),
+            }
+        };
+        let (x1, w1) = nb(0);
+        let (x2, w2) = nb(1);
+        let (x3, w3) = nb(2);
+        let (x4, w4) = nb(3);
+        let out = &mut off[..nx];
+        let xr = &x[base..base + nx];
+        let w0 = &self.w[0][base..base + nx];
+        let yz = |i: usize, s: f64| -> f64 {
+            let mut s = s + w1[i] as f64 * x1[i];
+            s += w2[i] as f64 * x2[i];
+            s += w3[i] as f64 * x3[i];
+            s + w4[i] as f64 * x4[i]
+        };
+        if nx == 1 {
+            out[0] = yz(0, 0.0);
+            return;
+        }
+        let periodic = self.periodic[0];
+        let wrap = w0[nx - 1] as f64;
+        let mut s0 = 0.0 + w0[0] as f64 * xr[1];
+        if periodic {
+            s0 += wrap * xr[nx - 1];
+        }
+        out[0] = yz(0, s0);
+        for i in 1..nx - 1 {
+            let s = 0.0 + w0[i - 1] as f64 * xr[i - 1] + w0[i] as f64 * xr[i + 1];
+            out[i] = yz(i, s);
+        }
+        let mut sl = 0.0 + w0[nx - 2] as f64 * xr[nx - 2];
+        if periodic {
+            sl += wrap * xr[0];
+        }
+        out[nx - 1] = yz(nx - 1, sl);
+    }
+
+    /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`], for an `x`
+    /// that is zero on every inactive node (the invariant of every caller: inactive entries
+    /// enter as zero and every kernel keeps them zero). Then a coupling to an inactive
+    /// neighbour adds that neighbour's zero, as its stored weight 0 would, and only the rows
+    /// of inactive nodes need masking: the same sums in the same order, bit for bit (a sum
+    /// started from 0.0 does not see the sign of a zero term).
+    fn offdiag_row_unit(&self, x: &[f64], j: usize, k: usize, rs: &mut RowScratch) {
+        let nx = self.shape[0];
+        let base = self.row_start(j, k);
+        let rows = self.yz_rows(j, k);
+        let RowScratch { off, zx, .. } = rs;
+        let nb = |slot: usize| -> &[f64] {
+            match rows[slot] {
+                Some((xs, _)) => &x[xs..xs + nx],
+                None => &zx[..nx],
+            }
+        };
+        let (x1, x2, x3, x4) = (nb(0), nb(1), nb(2), nb(3));
+        let out = &mut off[..nx];
+        let act = &self.active[base..base + nx];
+        let xr = &x[base..base + nx];
+        debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == 0.0));
+        let yz = |i: usize, s: f64| -> f64 {
+            let s = s + x1[i] + x2[i] + x3[i] + x4[i];
+            if act[i] {
+                s
+            } else {
+                0.0
+            }
+        };
+        if nx == 1 {
+            out[0] = yz(0, 0.0);
+            return;
+        }
+        let periodic = self.periodic[0];
+        let mut s0 = 0.0 + xr[1];
+        if periodic {
+            s0 += xr[nx - 1];
+        }
+        out[0] = yz(0, s0);
+        for i in 1..nx - 1 {
+            out[i] = yz(i, 0.0 + xr[i - 1] + xr[i + 1]);
+        }
+        let mut sl = 0.0 + xr[nx - 2];
+        if periodic {
+            sl += xr[0];
+        }
+        out[nx - 1] = yz(nx - 1, sl);
+    }
+
+    /// Run `f(row_base, offdiag_row, out_row)` for every row in parallel over z-planes.
     fn for_rows<F>(&self, x: &[f64], out: &mut [f64], f: F)
     where
         F: Fn(usize, &[f64], &mut [f64]) + Sync,
@@ -281,11 +329,11 @@ impl Stencil {
         out.par_chunks_mut(nx * ny)
             .enumerate()
             .for_each(|(k, plane)| {
-                let mut off = vec![0.0; nx];
+                let mut rs = RowScratch::new(nx);
                 for j in 0..ny {
-                    self.offdiag_row(x, j, k, &mut off);
+                    self.offdiag_row(x, j, k, &mut rs);
                     let base = self.row_start(j, k);
-                    f(base, &off, &mut plane[j * nx..(j + 1) * nx]);
+                    f(base, &rs.off, &mut plane[j * nx..(j + 1) * nx]);
                 }
             });
     }
@@ -293,8 +341,10 @@ impl Stencil {
     /// y = A x.
     pub fn apply(&self, x: &[f64], y: &mut [f64]) {
         self.for_rows(x, y, |base, off, yr| {
+            let n = yr.len();
+            let (d, xr) = (&self.diag[base..base + n], &x[base..base + n]);
             for (i, yi) in yr.iter_mut().enumerate() {
-                *yi = self.diag[base + i] as f64 * x[base + i] - off[i];
+                *yi = d[i] as f64 * xr[i] - off[i];
             }
         });
     }
@@ -302,9 +352,14 @@ impl Stencil {
     /// r = b − A x.
     pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
         self.for_rows(x, r, |base, off, rr| {
+            let n = rr.len();
+            let (d, xr, br) = (
+                &self.diag[base..base + n],
+                &x[base..base + n],
+                &b[base..base + n],
+            );
             for (i, ri) in rr.iter_mut().enumerate() {
-                let c = base + i;
-                *ri = b[c] - self.diag[c] as f64 * x[c] + off[i];
+                *ri = br[i] - d[i] as f64 * xr[i] + off[i];
             }
         });
     }
@@ -312,14 +367,17 @@ impl Stencil {
     /// One damped-Jacobi sweep: `x_new = x + ω D⁻¹ (b − A x)` (inactive nodes keep `b`).
     pub fn jacobi(&self, omega: f64, x: &[f64], b: &[f64], x_new: &mut [f64]) {
         self.for_rows(x, x_new, |base, off, xr| {
+            let n = xr.len();
+            let (dr, xo, br, act) = (
+                &self.diag[base..base + n],
+                &x[base..base + n],
+                &b[base..base + n],
+                &self.active[base..base + n],
+            );
             for (i, xi) in xr.iter_mut().enumerate() {
-                let c = base + i;
-                let d = self.diag[c] as f64;
-                if self.active[c] {
-                    *xi = x[c] + omega * (b[c] - d * x[c] + off[i]) / d;
-                } else {
-                    *xi = b[c];
-                }
+                let d = dr[i] as f64;
+                let v = xo[i] + omega * (br[i] - d * xo[i] + off[i]) / d;
+                *xi = if act[i] { v } else { br[i] };
             }
         });
     }
