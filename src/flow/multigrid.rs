@@ -11,7 +11,7 @@
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —
 //! what CG and MINRES need from a preconditioner. Every kernel is deterministic in parallel.
 
-use super::operators::Stencil;
+use super::operators::{RowScratch, Stencil};
 use super::params::MultigridParams;
 use rayon::prelude::*;
 
@@ -30,6 +30,24 @@ struct CoarseSolver {
     /// the same operations in the same order; `None` when the factorisation failed (then
     /// Jacobi sweeps are used).
     factor: Option<Vec<f64>>,
+}
+
+/// Work buffers of the multigrid cycle, reused from one cycle to the next and shared by
+/// every hierarchy that is cycled with them (one per Stokes system: the three velocity
+/// components and the pressure Poisson operator take turns), so that a cycle neither
+/// allocates, page-faults nor zero-fills its temporaries. Per level: the fine-level sweep
+/// buffer and the coarse right-hand side and solution. Every buffer is fully written before
+/// it is read, so what a previous hierarchy left in it does not matter.
+#[derive(Debug, Default)]
+pub struct CycleScratch {
+    levels: Vec<LevelScratch>,
+}
+
+#[derive(Debug, Default)]
+struct LevelScratch {
+    t: Vec<f64>,
+    rc: Vec<f64>,
+    xc: Vec<f64>,
 }
 
 /// A multigrid hierarchy built once for one operator.
@@ -114,6 +132,7 @@ fn coarsen(fine: &Stencil) -> Stencil {
 }
 
 /// Restriction rc = Pᵀ r (sums over the active children of each coarse node).
+#[cfg(test)]
 fn restrict(fine: &Stencil, coarse: &Stencil, r: &[f64], rc: &mut [f64]) {
     let [nx, ny, nz] = fine.shape;
     let [cx, cy, _] = coarse.shape;
@@ -127,6 +146,33 @@ fn restrict(fine: &Stencil, coarse: &Stencil, r: &[f64], rc: &mut [f64]) {
                         let f = i + nx * (j + ny * k);
                         if fine.active[f] {
                             plane[i / 2 + cx * (j / 2)] += r[f];
+                        }
+                    }
+                }
+            }
+        });
+}
+
+/// rc = Pᵀ (b − A x): the residual of each fine row computed where it is restricted, so
+/// that the fine residual is never stored. Each coarse value sums its active children in
+/// the order of [`restrict`] (z, y, x ascending): the same result bit for bit.
+fn residual_restrict(fine: &Stencil, coarse: &Stencil, x: &[f64], b: &[f64], rc: &mut [f64]) {
+    let [nx, ny, nz] = fine.shape;
+    let [cx, cy, _] = coarse.shape;
+    rc.par_chunks_mut(cx * cy)
+        .enumerate()
+        .for_each(|(kc, plane)| {
+            plane.iter_mut().for_each(|v| *v = 0.0);
+            let mut rs = RowScratch::new(nx);
+            let mut row = vec![0.0; nx];
+            for k in (2 * kc)..(2 * kc + 2).min(nz) {
+                for j in 0..ny {
+                    fine.residual_row(x, b, j, k, &mut rs, &mut row);
+                    let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
+                    let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
+                    for (i, (&r, &a)) in row.iter().zip(act).enumerate() {
+                        if a {
+                            out[i / 2] += r;
                         }
                     }
                 }
@@ -285,53 +331,111 @@ impl Multigrid {
         self.levels.len()
     }
 
-    /// z = M⁻¹ r: one cycle from a zero initial guess.
+    /// z = M⁻¹ r: one cycle from a zero initial guess (with temporary work buffers).
     pub fn precondition(&self, r: &[f64], z: &mut [f64]) {
-        self.cycle(0, r, z);
+        self.precondition_with(r, z, &mut CycleScratch::default());
+    }
+
+    /// [`Multigrid::precondition`] with reusable work buffers (the same result bit for bit).
+    pub fn precondition_with(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
+        self.size_scratch(scratch);
+        self.cycle(0, r, z, &mut scratch.levels);
         if self.params.cycles > 1 {
             let op = &self.levels[0].op;
             let mut res = vec![0.0; r.len()];
             let mut dz = vec![0.0; r.len()];
             for _ in 1..self.params.cycles {
                 op.residual(z, r, &mut res);
-                self.cycle(0, &res, &mut dz);
+                self.cycle(0, &res, &mut dz, &mut scratch.levels);
                 z.iter_mut().zip(&dz).for_each(|(a, b)| *a += b);
             }
         }
     }
 
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64]) {
+    /// Give `scratch` one entry per non-coarsest level with buffers of this hierarchy's sizes
+    /// (capacity only grows; their contents are not cleared).
+    fn size_scratch(&self, scratch: &mut CycleScratch) {
+        let depth = self.levels.len();
+        if scratch.levels.len() < depth {
+            scratch.levels.resize_with(depth, LevelScratch::default);
+        }
+        for (l, s) in scratch.levels.iter_mut().enumerate().take(depth - 1) {
+            let n = self.levels[l].op.len();
+            let nc = self.levels[l + 1].op.len();
+            s.t.resize(n, 0.0);
+            s.rc.resize(nc, 0.0);
+            s.xc.resize(nc, 0.0);
+        }
+    }
+
+    /// Sweeps `x ← x + ω D⁻¹ (b − A x)` alternating between `x` and `t` (no copies); the
+    /// result ends in `x` (one copy when the count is odd). With `from_zero` the first sweep
+    /// starts from x = 0 (then `x` need not be initialised).
+    fn smooth(
+        &self,
+        op: &Stencil,
+        sweeps: usize,
+        from_zero: bool,
+        b: &[f64],
+        x: &mut [f64],
+        t: &mut [f64],
+    ) {
+        let omega = self.params.jacobi_omega;
+        if sweeps == 0 {
+            if from_zero {
+                x.iter_mut().for_each(|v| *v = 0.0);
+            }
+            return;
+        }
+        // in_x: whether the current iterate is in x.
+        let mut in_x;
+        let mut rest = sweeps;
+        if from_zero {
+            // Land the first sweep so that the last one ends in x.
+            if sweeps % 2 == 1 {
+                op.jacobi_from_zero(omega, b, x);
+                in_x = true;
+            } else {
+                op.jacobi_from_zero(omega, b, t);
+                in_x = false;
+            }
+            rest -= 1;
+        } else {
+            in_x = true;
+        }
+        for _ in 0..rest {
+            if in_x {
+                op.jacobi(omega, x, b, t);
+            } else {
+                op.jacobi(omega, t, b, x);
+            }
+            in_x = !in_x;
+        }
+        if !in_x {
+            x.copy_from_slice(t);
+        }
+    }
+
+    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], scratch: &mut [LevelScratch]) {
         let op = &self.levels[l].op;
         if l + 1 == self.levels.len() {
             self.coarse.solve(op, b, x);
             return;
         }
         let p = &self.params;
-        let n = op.len();
-        let mut t = vec![0.0; n];
+        let (here, below) = scratch
+            .split_first_mut()
+            .expect("scratch sized for the depth");
+        let LevelScratch { t, rc, xc } = here;
         // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
-        if p.smoothing_sweeps == 0 {
-            x.iter_mut().for_each(|v| *v = 0.0);
-        } else {
-            op.jacobi_from_zero(p.jacobi_omega, b, x);
-        }
-        for _ in 1..p.smoothing_sweeps {
-            op.jacobi(p.jacobi_omega, x, b, &mut t);
-            x.copy_from_slice(&t);
-        }
+        self.smooth(op, p.smoothing_sweeps, true, b, x, t);
         let cop = &self.levels[l + 1].op;
-        let mut rc = vec![0.0; cop.len()];
-        let mut xc = vec![0.0; cop.len()];
         for _ in 0..p.cycle_index.max(1) {
-            op.residual(x, b, &mut t);
-            restrict(op, cop, &t, &mut rc);
-            self.cycle(l + 1, &rc, &mut xc);
-            prolong_add(op, cop, p.coarse_scale, &xc, x);
+            residual_restrict(op, cop, x, b, rc);
+            self.cycle(l + 1, rc, xc, below);
+            prolong_add(op, cop, p.coarse_scale, xc, x);
         }
-        for _ in 0..p.smoothing_sweeps {
-            op.jacobi(p.jacobi_omega, x, b, &mut t);
-            x.copy_from_slice(&t);
-        }
+        self.smooth(op, p.smoothing_sweeps, false, b, x, t);
     }
 }
 
@@ -357,6 +461,40 @@ mod tests {
             }
         }
         s
+    }
+
+    /// The fused residual + restriction equals the residual followed by the restriction bit
+    /// for bit, and a cycle with shared, reused work buffers (left dirty by a hierarchy of
+    /// another size) equals one with fresh buffers bit for bit.
+    #[test]
+    fn fused_residual_restriction_and_reused_scratch_are_bit_identical() {
+        let s = laplacian(12);
+        let c = coarsen(&s);
+        let n = s.len();
+        let x: Vec<f64> = (0..n).map(|i| ((i * 31) % 17) as f64 * 0.1 - 0.7).collect();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
+        let mut r = vec![0.0; n];
+        s.residual(&x, &b, &mut r);
+        let (mut rc1, mut rc2) = (vec![0.0; c.len()], vec![1.0; c.len()]);
+        restrict(&s, &c, &r, &mut rc1);
+        residual_restrict(&s, &c, &x, &b, &mut rc2);
+        assert_eq!(rc1, rc2);
+        for sweeps in [1, 2, 3] {
+            let params = MultigridParams {
+                smoothing_sweeps: sweeps,
+                ..Default::default()
+            };
+            let mg = Multigrid::new(s.clone(), &params);
+            let other = Multigrid::new(laplacian(20), &params);
+            let mut scratch = CycleScratch::default();
+            let mut junk = vec![0.0; other.fine().len()];
+            let rhs: Vec<f64> = (0..junk.len()).map(|i| (i % 9) as f64).collect();
+            other.precondition_with(&rhs, &mut junk, &mut scratch);
+            let (mut z1, mut z2) = (vec![0.0; n], vec![5.0; n]);
+            mg.precondition(&b, &mut z1);
+            mg.precondition_with(&b, &mut z2, &mut scratch);
+            assert_eq!(z1, z2, "sweeps {sweeps}");
+        }
     }
 
     #[test]

@@ -42,14 +42,14 @@ pub struct Stencil {
 
 /// Per-thread row buffers of the stencil kernels: the off-diagonal sums of one row and a
 /// row of zeros standing in for a missing neighbour row.
-struct RowScratch {
+pub(super) struct RowScratch {
     off: Vec<f64>,
     zx: Vec<f64>,
     zw: Vec<f32>,
 }
 
 impl RowScratch {
-    fn new(nx: usize) -> Self {
+    pub(super) fn new(nx: usize) -> Self {
         RowScratch {
             off: vec![0.0; nx],
             zx: vec![0.0; nx],
@@ -242,14 +242,18 @@ impl Stencil {
         let out = &mut off[..nx];
         let xr = &x[base..base + nx];
         let w0 = &self.w[0][base..base + nx];
-        let yz = |i: usize, s: f64| -> f64 {
-            let mut s = s + w1[i] as f64 * x1[i];
-            s += w2[i] as f64 * x2[i];
-            s += w3[i] as f64 * x3[i];
-            s + w4[i] as f64 * x4[i]
-        };
+        // A macro, not a closure: the closure was not inlined, which kept the loop scalar.
+        macro_rules! yz {
+            ($i:expr, $s:expr) => {{
+                let i = $i;
+                $s + w1[i] as f64 * x1[i]
+                    + w2[i] as f64 * x2[i]
+                    + w3[i] as f64 * x3[i]
+                    + w4[i] as f64 * x4[i]
+            }};
+        }
         if nx == 1 {
-            out[0] = yz(0, 0.0);
+            out[0] = yz!(0, 0.0);
             return;
         }
         let periodic = self.periodic[0];
@@ -258,16 +262,16 @@ impl Stencil {
         if periodic {
             s0 += wrap * xr[nx - 1];
         }
-        out[0] = yz(0, s0);
+        out[0] = yz!(0, s0);
         for i in 1..nx - 1 {
             let s = 0.0 + w0[i - 1] as f64 * xr[i - 1] + w0[i] as f64 * xr[i + 1];
-            out[i] = yz(i, s);
+            out[i] = yz!(i, s);
         }
         let mut sl = 0.0 + w0[nx - 2] as f64 * xr[nx - 2];
         if periodic {
             sl += wrap * xr[0];
         }
-        out[nx - 1] = yz(nx - 1, sl);
+        out[nx - 1] = yz!(nx - 1, sl);
     }
 
     /// [`Stencil::offdiag_row`] with the unit weights of [`Stencil::unit_weights`], for an `x`
@@ -292,16 +296,20 @@ impl Stencil {
         let act = &self.active[base..base + nx];
         let xr = &x[base..base + nx];
         debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == 0.0));
-        let yz = |i: usize, s: f64| -> f64 {
-            let s = s + x1[i] + x2[i] + x3[i] + x4[i];
-            if act[i] {
-                s
-            } else {
-                0.0
-            }
-        };
+        // A macro, not a closure: the closure was not inlined, which kept the loop scalar.
+        macro_rules! yz {
+            ($i:expr, $s:expr) => {{
+                let i = $i;
+                let s = $s + x1[i] + x2[i] + x3[i] + x4[i];
+                if act[i] {
+                    s
+                } else {
+                    0.0
+                }
+            }};
+        }
         if nx == 1 {
-            out[0] = yz(0, 0.0);
+            out[0] = yz!(0, 0.0);
             return;
         }
         let periodic = self.periodic[0];
@@ -309,15 +317,15 @@ impl Stencil {
         if periodic {
             s0 += xr[nx - 1];
         }
-        out[0] = yz(0, s0);
+        out[0] = yz!(0, s0);
         for i in 1..nx - 1 {
-            out[i] = yz(i, 0.0 + xr[i - 1] + xr[i + 1]);
+            out[i] = yz!(i, 0.0 + xr[i - 1] + xr[i + 1]);
         }
         let mut sl = 0.0 + xr[nx - 2];
         if periodic {
             sl += xr[0];
         }
-        out[nx - 1] = yz(nx - 1, sl);
+        out[nx - 1] = yz!(nx - 1, sl);
     }
 
     /// Run `f(row_base, offdiag_row, out_row)` for every row in parallel over z-planes.
@@ -362,6 +370,31 @@ impl Stencil {
                 *ri = br[i] - d[i] as f64 * xr[i] + off[i];
             }
         });
+    }
+
+    /// The residual `b − A x` of row (j, k) into `out` (length nx): the row kernel of
+    /// [`Stencil::residual`], for fused kernels (the multigrid's residual + restriction).
+    pub(super) fn residual_row(
+        &self,
+        x: &[f64],
+        b: &[f64],
+        j: usize,
+        k: usize,
+        rs: &mut RowScratch,
+        out: &mut [f64],
+    ) {
+        self.offdiag_row(x, j, k, rs);
+        let base = self.row_start(j, k);
+        let n = out.len();
+        let (d, xr, br, off) = (
+            &self.diag[base..base + n],
+            &x[base..base + n],
+            &b[base..base + n],
+            &rs.off[..n],
+        );
+        for (i, ri) in out.iter_mut().enumerate() {
+            *ri = br[i] - d[i] as f64 * xr[i] + off[i];
+        }
     }
 
     /// One damped-Jacobi sweep: `x_new = x + ω D⁻¹ (b − A x)` (inactive nodes keep `b`).

@@ -36,7 +36,7 @@
 //! All kernels are rayon-parallel over z-planes with a fixed order per output value:
 //! bit-identical for any thread count.
 
-use super::multigrid::Multigrid;
+use super::multigrid::{CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::BfbtParams;
 use rayon::prelude::*;
@@ -266,11 +266,22 @@ impl Bfbt {
     /// `z = (M (Gᵀ A G) M + α I) r` on cells with open faces, `z = r` elsewhere; `velocity`
     /// are the fine velocity operators A_a (the same ones [`Bfbt::new`] saw).
     pub fn apply(&self, velocity: [&Stencil; 3], r: &[f64], z: &mut [f64]) {
+        self.apply_with(velocity, r, z, &mut CycleScratch::default());
+    }
+
+    /// [`Bfbt::apply`] with reusable multigrid work buffers (the same result bit for bit).
+    pub fn apply_with(
+        &self,
+        velocity: [&Stencil; 3],
+        r: &[f64],
+        z: &mut [f64],
+        scratch: &mut CycleScratch,
+    ) {
         let cells = r.len();
         // Inactive cells pass through the cycle unchanged and never enter G (every open face
         // has two active cells), so r needs no masking.
         let mut q = vec![0.0; cells];
-        self.poisson.precondition(r, &mut q);
+        self.poisson.precondition_with(r, &mut q, scratch);
         // z = Σ_a G_aᵀ A_a G_a q, one component at a time (z is the only cell-sized output).
         z.par_iter_mut().for_each(|v| *v = 0.0);
         let mut u = Vec::new();
@@ -290,7 +301,7 @@ impl Bfbt {
         }
         drop(u);
         drop(au);
-        self.poisson.precondition(z, &mut q);
+        self.poisson.precondition_with(z, &mut q, scratch);
         let alpha = self.identity_shift;
         z.par_iter_mut()
             .zip(q.par_iter().zip(r.par_iter()))

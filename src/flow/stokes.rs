@@ -75,7 +75,7 @@
 
 use super::compact::Packed;
 use super::linalg::{self, Control};
-use super::multigrid::Multigrid;
+use super::multigrid::{CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
 use super::schur::{self, Bfbt};
@@ -191,6 +191,8 @@ struct Scratch {
     a: Vec<f64>,
     b: Vec<f64>,
     p: Vec<f64>,
+    /// The multigrid cycles' work buffers, shared by the four hierarchies.
+    mg: CycleScratch,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -232,6 +234,7 @@ impl System {
             a: xa,
             b: ya,
             p: pf,
+            ..
         } = &mut *guard;
         self.packed[3].scatter(&x[o[3]..o[4]], pf);
         let (yu, yp) = y.split_at_mut(o[3]);
@@ -306,17 +309,22 @@ impl System {
     fn precondition(&self, r: &[f64], z: &mut [f64]) {
         let o = self.coff;
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        let Scratch { a: ra, b: za, .. } = &mut *guard;
+        let Scratch {
+            a: ra,
+            b: za,
+            mg: cs,
+            ..
+        } = &mut *guard;
         for a in 0..3 {
             let len = self.mg[a].fine().len();
             self.packed[a].scatter(&r[o[a]..o[a + 1]], ra);
-            self.mg[a].precondition(&ra[..len], &mut za[..len]);
+            self.mg[a].precondition_with(&ra[..len], &mut za[..len], cs);
             self.packed[a].gather(&za[..len], &mut z[o[a]..o[a + 1]]);
         }
         if let Some(b) = &self.bfbt {
             let cells = self.cells();
             self.packed[3].scatter(&r[o[3]..], ra);
-            b.apply(self.velocity_ops(), &ra[..cells], &mut za[..cells]);
+            b.apply_with(self.velocity_ops(), &ra[..cells], &mut za[..cells], cs);
             self.packed[3].gather(&za[..cells], &mut z[o[3]..]);
             return;
         }
@@ -362,6 +370,7 @@ impl System {
             a: vec![0.0; comp],
             b: vec![0.0; comp],
             p: vec![0.0; cells],
+            mg: CycleScratch::default(),
         });
         self.packed = packed;
         self.coff = coff;
