@@ -16,8 +16,10 @@
 //!   fluid cells) for the MINRES vectors.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`params`]: `…Params` / `…Info` structs.
+//! - [`real`]: [`real::Real`], `f64` or `f32` work vectors of the kernels.
 //!
-//! Everything is `f64` arithmetic (operator weights stored as exact `f32` integers, except the
+//! Everything is `f64` arithmetic except the multigrid cycles of the Stokes preconditioner,
+//! which run on `f32` vectors ([`MultigridParams::f32_work`]; MINRES stays `f64`) (operator weights stored as exact `f32` integers, except the
 //! optional scaled BFBt, whose `f32`-rounded weights only enter a preconditioner, and the
 //! sub-voxel wall terms 1/θ, rounded to `f32` once when the operator is built, so the
 //! operator MINRES solves is that rounded, still symmetric one), rayon
@@ -29,6 +31,7 @@ pub mod linalg;
 pub mod multigrid;
 pub mod operators;
 pub mod params;
+pub mod real;
 pub mod schur;
 pub mod stokes;
 pub mod subvoxel;

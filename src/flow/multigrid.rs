@@ -10,9 +10,15 @@
 //! same number of sweeps before and after), the coarsest level is solved by dense Cholesky,
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —
 //! what CG and MINRES need from a preconditioner. Every kernel is deterministic in parallel.
+//!
+//! The cycle runs on `f64` or, with [`MultigridParams::f32_work`], `f32` work vectors (the
+//! coarsest solve is `f64` either way); its work buffers ([`CycleScratch`]) are reused from
+//! one application to the next and shared between hierarchies. The fine residual is never
+//! stored: it is computed row by row where it is restricted.
 
 use super::operators::{RowScratch, Stencil};
 use super::params::MultigridParams;
+use super::real::Real;
 use rayon::prelude::*;
 
 /// One coarse level: its operator and the map from the finer level.
@@ -40,14 +46,18 @@ struct CoarseSolver {
 /// it is read, so what a previous hierarchy left in it does not matter.
 #[derive(Debug, Default)]
 pub struct CycleScratch {
-    levels: Vec<LevelScratch>,
+    levels: Vec<LevelScratch<f64>>,
+    levels32: Vec<LevelScratch<f32>>,
+    /// The right-hand side and the result of an `f32` cycle.
+    b32: Vec<f32>,
+    x32: Vec<f32>,
 }
 
 #[derive(Debug, Default)]
-struct LevelScratch {
-    t: Vec<f64>,
-    rc: Vec<f64>,
-    xc: Vec<f64>,
+struct LevelScratch<T> {
+    t: Vec<T>,
+    rc: Vec<T>,
+    xc: Vec<T>,
 }
 
 /// A multigrid hierarchy built once for one operator.
@@ -156,15 +166,15 @@ fn restrict(fine: &Stencil, coarse: &Stencil, r: &[f64], rc: &mut [f64]) {
 /// rc = Pᵀ (b − A x): the residual of each fine row computed where it is restricted, so
 /// that the fine residual is never stored. Each coarse value sums its active children in
 /// the order of [`restrict`] (z, y, x ascending): the same result bit for bit.
-fn residual_restrict(fine: &Stencil, coarse: &Stencil, x: &[f64], b: &[f64], rc: &mut [f64]) {
+fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T], rc: &mut [T]) {
     let [nx, ny, nz] = fine.shape;
     let [cx, cy, _] = coarse.shape;
     rc.par_chunks_mut(cx * cy)
         .enumerate()
         .for_each(|(kc, plane)| {
-            plane.iter_mut().for_each(|v| *v = 0.0);
+            plane.iter_mut().for_each(|v| *v = T::ZERO);
             let mut rs = RowScratch::new(nx);
-            let mut row = vec![0.0; nx];
+            let mut row = vec![T::ZERO; nx];
             for k in (2 * kc)..(2 * kc + 2).min(nz) {
                 for j in 0..ny {
                     fine.residual_row(x, b, j, k, &mut rs, &mut row);
@@ -180,19 +190,24 @@ fn residual_restrict(fine: &Stencil, coarse: &Stencil, x: &[f64], b: &[f64], rc:
         });
 }
 
-/// x += s · P xc.
-fn prolong_add(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[f64], x: &mut [f64]) {
+/// x += s · P xc (row by row, the coarse row read once per fine row; a select instead of a
+/// branch so the loop vectorises, the same values bit for bit).
+fn prolong_add<T: Real>(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[T], x: &mut [T]) {
     let [nx, ny, _] = fine.shape;
     let [cx, cy, _] = coarse.shape;
+    let s = T::from_f64(s);
     x.par_chunks_mut(nx * ny)
         .enumerate()
         .for_each(|(k, plane)| {
             for j in 0..ny {
+                let c0 = cx * (j / 2 + cy * (k / 2));
+                let xrow = &xc[c0..c0 + cx];
+                let f0 = nx * (j + ny * k);
+                let act = &fine.active[f0..f0 + nx];
+                let out = &mut plane[nx * j..nx * (j + 1)];
                 for i in 0..nx {
-                    let f = i + nx * (j + ny * k);
-                    if fine.active[f] {
-                        plane[i + nx * j] += s * xc[i / 2 + cx * (j / 2 + cy * (k / 2))];
-                    }
+                    let v = out[i] + s * xrow[i / 2];
+                    out[i] = if act[i] { v } else { out[i] };
                 }
             }
         });
@@ -261,12 +276,13 @@ impl CoarseSolver {
         CoarseSolver { nodes, factor }
     }
 
-    fn solve(&self, op: &Stencil, b: &[f64], x: &mut [f64]) {
-        x.iter_mut().for_each(|v| *v = 0.0);
+    /// x = A_c⁻¹ b on the active nodes (0 elsewhere), in `f64` whatever the vectors' type.
+    fn solve<T: Real>(&self, op: &Stencil, b: &[T], x: &mut [T]) {
+        x.iter_mut().for_each(|v| *v = T::ZERO);
         let n = self.nodes.len();
         match &self.factor {
             Some(lt) => {
-                let mut y: Vec<f64> = self.nodes.iter().map(|&c| b[c]).collect();
+                let mut y: Vec<f64> = self.nodes.iter().map(|&c| b[c].to_f64()).collect();
                 // Forward substitution column by column: y[i] still receives its terms
                 // l_ik·y_k in ascending k, as in the row-wise form, but the inner loop runs
                 // over independent i (vectorisable) along a row of Lᵀ.
@@ -287,11 +303,11 @@ impl CoarseSolver {
                     y[i] = s / lt[i * n + i];
                 }
                 for (p, &c) in self.nodes.iter().enumerate() {
-                    x[c] = y[p];
+                    x[c] = T::from_f64(y[p]);
                 }
             }
             None => {
-                let mut t = vec![0.0; x.len()];
+                let mut t = vec![T::ZERO; x.len()];
                 for _ in 0..50 {
                     op.jacobi(0.8, x, b, &mut t);
                     x.copy_from_slice(&t);
@@ -337,53 +353,86 @@ impl Multigrid {
     }
 
     /// [`Multigrid::precondition`] with reusable work buffers (the same result bit for bit).
+    ///
+    /// With [`MultigridParams::f32_work`] the cycle runs on `f32` copies of `r` and `z`
+    /// (rounded once on the way in, widened exactly on the way out; the coarsest solve stays
+    /// `f64`): a fixed linear operator up to `f32` rounding (relative 6e-8), far below what
+    /// a preconditioner needs, at half the memory traffic and twice the SIMD width.
     pub fn precondition_with(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
-        self.size_scratch(scratch);
-        self.cycle(0, r, z, &mut scratch.levels);
+        if self.params.f32_work {
+            Self::size_levels(&self.levels, &mut scratch.levels32);
+            scratch.b32.resize(r.len(), 0.0);
+            scratch.x32.resize(r.len(), 0.0);
+        } else {
+            Self::size_levels(&self.levels, &mut scratch.levels);
+        }
+        self.cycle_once(r, z, scratch);
         if self.params.cycles > 1 {
             let op = &self.levels[0].op;
             let mut res = vec![0.0; r.len()];
             let mut dz = vec![0.0; r.len()];
             for _ in 1..self.params.cycles {
                 op.residual(z, r, &mut res);
-                self.cycle(0, &res, &mut dz, &mut scratch.levels);
+                self.cycle_once(&res, &mut dz, scratch);
                 z.iter_mut().zip(&dz).for_each(|(a, b)| *a += b);
             }
         }
     }
 
-    /// Give `scratch` one entry per non-coarsest level with buffers of this hierarchy's sizes
-    /// (capacity only grows; their contents are not cleared).
-    fn size_scratch(&self, scratch: &mut CycleScratch) {
-        let depth = self.levels.len();
-        if scratch.levels.len() < depth {
-            scratch.levels.resize_with(depth, LevelScratch::default);
+    /// One cycle z = M⁻¹ r in the configured precision (no repetition).
+    fn cycle_once(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
+        if self.params.f32_work {
+            let CycleScratch {
+                levels32, b32, x32, ..
+            } = scratch;
+            b32.par_iter_mut()
+                .zip(r.par_iter())
+                .for_each(|(b, r)| *b = *r as f32);
+            self.cycle(0, b32, x32, levels32);
+            z.par_iter_mut()
+                .zip(x32.par_iter())
+                .for_each(|(z, x)| *z = *x as f64);
+        } else {
+            self.cycle(0, r, z, &mut scratch.levels);
         }
-        for (l, s) in scratch.levels.iter_mut().enumerate().take(depth - 1) {
-            let n = self.levels[l].op.len();
-            let nc = self.levels[l + 1].op.len();
-            s.t.resize(n, 0.0);
-            s.rc.resize(nc, 0.0);
-            s.xc.resize(nc, 0.0);
+    }
+
+    /// Give `levels` one entry per non-coarsest level of `hierarchy` with buffers of its
+    /// sizes (capacity only grows; their contents are not cleared).
+    fn size_levels<T: Real>(hierarchy: &[Level], levels: &mut Vec<LevelScratch<T>>) {
+        let depth = hierarchy.len();
+        if levels.len() < depth {
+            levels.resize_with(depth, || LevelScratch {
+                t: Vec::new(),
+                rc: Vec::new(),
+                xc: Vec::new(),
+            });
+        }
+        for (l, s) in levels.iter_mut().enumerate().take(depth - 1) {
+            let n = hierarchy[l].op.len();
+            let nc = hierarchy[l + 1].op.len();
+            s.t.resize(n, T::ZERO);
+            s.rc.resize(nc, T::ZERO);
+            s.xc.resize(nc, T::ZERO);
         }
     }
 
     /// Sweeps `x ← x + ω D⁻¹ (b − A x)` alternating between `x` and `t` (no copies); the
     /// result ends in `x` (one copy when the count is odd). With `from_zero` the first sweep
     /// starts from x = 0 (then `x` need not be initialised).
-    fn smooth(
+    fn smooth<T: Real>(
         &self,
         op: &Stencil,
         sweeps: usize,
         from_zero: bool,
-        b: &[f64],
-        x: &mut [f64],
-        t: &mut [f64],
+        b: &[T],
+        x: &mut [T],
+        t: &mut [T],
     ) {
         let omega = self.params.jacobi_omega;
         if sweeps == 0 {
             if from_zero {
-                x.iter_mut().for_each(|v| *v = 0.0);
+                x.iter_mut().for_each(|v| *v = T::ZERO);
             }
             return;
         }
@@ -416,7 +465,7 @@ impl Multigrid {
         }
     }
 
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64], scratch: &mut [LevelScratch]) {
+    fn cycle<T: Real>(&self, l: usize, b: &[T], x: &mut [T], scratch: &mut [LevelScratch<T>]) {
         let op = &self.levels[l].op;
         if l + 1 == self.levels.len() {
             self.coarse.solve(op, b, x);

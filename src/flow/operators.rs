@@ -13,7 +13,8 @@
 //! ones), exact in `f32`, except the diagonals of sub-voxel walls (`subvoxel`, 1/θ terms),
 //! rounded to `f32` once at assembly — the operator solved is that rounded, still symmetric
 //! one, and coarse levels (a preconditioner only) round their f64 sums again; arithmetic is
-//! `f64`. Inactive nodes (closed faces, solid cells) carry
+//! that of the vectors ([`super::real::Real`]: `f64`, or `f32` inside the multigrid cycles of
+//! the Stokes preconditioner). Inactive nodes (closed faces, solid cells) carry
 //! an identity row and zero couplings, so they stay at zero. An operator whose couplings are
 //! all 1 between active neighbours (the fine MAC velocity operators) may drop them and derive
 //! them from the active mask ([`Stencil::use_unit_weights`]: 12 bytes less per node, the same
@@ -22,6 +23,7 @@
 //! All kernels parallelise over z-planes; each output value is computed by one thread in a
 //! fixed order, so results are bit-identical for any thread count.
 
+use super::real::Real;
 use rayon::prelude::*;
 
 /// A symmetric 7-point operator `y = diag·x − Σ w·x_neighbour` on a structured grid.
@@ -42,17 +44,17 @@ pub struct Stencil {
 
 /// Per-thread row buffers of the stencil kernels: the off-diagonal sums of one row and a
 /// row of zeros standing in for a missing neighbour row.
-pub(super) struct RowScratch {
-    off: Vec<f64>,
-    zx: Vec<f64>,
+pub(super) struct RowScratch<T> {
+    off: Vec<T>,
+    zx: Vec<T>,
     zw: Vec<f32>,
 }
 
-impl RowScratch {
+impl<T: Real> RowScratch<T> {
     pub(super) fn new(nx: usize) -> Self {
         RowScratch {
-            off: vec![0.0; nx],
-            zx: vec![0.0; nx],
+            off: vec![T::ZERO; nx],
+            zx: vec![T::ZERO; nx],
             zw: vec![0.0; nx],
         }
     }
@@ -220,7 +222,7 @@ impl Stencil {
     /// x above, the periodic x wrap, y up, y down, z up, z down), so the sums are the same
     /// bit for bit; a missing neighbour adds a row of zeros (`RowScratch::zx`/`zw`), which
     /// can only turn a −0.0 sum into +0.0.
-    fn offdiag_row(&self, x: &[f64], j: usize, k: usize, rs: &mut RowScratch) {
+    fn offdiag_row<T: Real>(&self, x: &[T], j: usize, k: usize, rs: &mut RowScratch<T>) {
         if self.unit_weights {
             self.offdiag_row_unit(x, j, k, rs);
             return;
@@ -229,7 +231,7 @@ impl Stencil {
         let base = self.row_start(j, k);
         let rows = self.yz_rows(j, k);
         let RowScratch { off, zx, zw } = rs;
-        let nb = |slot: usize| -> (&[f64], &[f32]) {
+        let nb = |slot: usize| -> (&[T], &[f32]) {
             match rows[slot] {
                 Some((xs, ws)) => (&x[xs..xs + nx], &self.w[1 + slot / 2][ws..ws + nx]),
                 None => (&zx[..nx], &zw[..nx]),
@@ -246,28 +248,28 @@ impl Stencil {
         macro_rules! yz {
             ($i:expr, $s:expr) => {{
                 let i = $i;
-                $s + w1[i] as f64 * x1[i]
-                    + w2[i] as f64 * x2[i]
-                    + w3[i] as f64 * x3[i]
-                    + w4[i] as f64 * x4[i]
+                $s + T::from_f32(w1[i]) * x1[i]
+                    + T::from_f32(w2[i]) * x2[i]
+                    + T::from_f32(w3[i]) * x3[i]
+                    + T::from_f32(w4[i]) * x4[i]
             }};
         }
         if nx == 1 {
-            out[0] = yz!(0, 0.0);
+            out[0] = yz!(0, T::ZERO);
             return;
         }
         let periodic = self.periodic[0];
-        let wrap = w0[nx - 1] as f64;
-        let mut s0 = 0.0 + w0[0] as f64 * xr[1];
+        let wrap = T::from_f32(w0[nx - 1]);
+        let mut s0 = T::ZERO + T::from_f32(w0[0]) * xr[1];
         if periodic {
             s0 += wrap * xr[nx - 1];
         }
         out[0] = yz!(0, s0);
         for i in 1..nx - 1 {
-            let s = 0.0 + w0[i - 1] as f64 * xr[i - 1] + w0[i] as f64 * xr[i + 1];
+            let s = T::ZERO + T::from_f32(w0[i - 1]) * xr[i - 1] + T::from_f32(w0[i]) * xr[i + 1];
             out[i] = yz!(i, s);
         }
-        let mut sl = 0.0 + w0[nx - 2] as f64 * xr[nx - 2];
+        let mut sl = T::ZERO + T::from_f32(w0[nx - 2]) * xr[nx - 2];
         if periodic {
             sl += wrap * xr[0];
         }
@@ -280,12 +282,12 @@ impl Stencil {
     /// neighbour adds that neighbour's zero, as its stored weight 0 would, and only the rows
     /// of inactive nodes need masking: the same sums in the same order, bit for bit (a sum
     /// started from 0.0 does not see the sign of a zero term).
-    fn offdiag_row_unit(&self, x: &[f64], j: usize, k: usize, rs: &mut RowScratch) {
+    fn offdiag_row_unit<T: Real>(&self, x: &[T], j: usize, k: usize, rs: &mut RowScratch<T>) {
         let nx = self.shape[0];
         let base = self.row_start(j, k);
         let rows = self.yz_rows(j, k);
         let RowScratch { off, zx, .. } = rs;
-        let nb = |slot: usize| -> &[f64] {
+        let nb = |slot: usize| -> &[T] {
             match rows[slot] {
                 Some((xs, _)) => &x[xs..xs + nx],
                 None => &zx[..nx],
@@ -295,7 +297,7 @@ impl Stencil {
         let out = &mut off[..nx];
         let act = &self.active[base..base + nx];
         let xr = &x[base..base + nx];
-        debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == 0.0));
+        debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == T::ZERO));
         // A macro, not a closure: the closure was not inlined, which kept the loop scalar.
         macro_rules! yz {
             ($i:expr, $s:expr) => {{
@@ -304,24 +306,24 @@ impl Stencil {
                 if act[i] {
                     s
                 } else {
-                    0.0
+                    T::ZERO
                 }
             }};
         }
         if nx == 1 {
-            out[0] = yz!(0, 0.0);
+            out[0] = yz!(0, T::ZERO);
             return;
         }
         let periodic = self.periodic[0];
-        let mut s0 = 0.0 + xr[1];
+        let mut s0 = T::ZERO + xr[1];
         if periodic {
             s0 += xr[nx - 1];
         }
         out[0] = yz!(0, s0);
         for i in 1..nx - 1 {
-            out[i] = yz!(i, 0.0 + xr[i - 1] + xr[i + 1]);
+            out[i] = yz!(i, T::ZERO + xr[i - 1] + xr[i + 1]);
         }
-        let mut sl = 0.0 + xr[nx - 2];
+        let mut sl = T::ZERO + xr[nx - 2];
         if periodic {
             sl += xr[0];
         }
@@ -329,9 +331,9 @@ impl Stencil {
     }
 
     /// Run `f(row_base, offdiag_row, out_row)` for every row in parallel over z-planes.
-    fn for_rows<F>(&self, x: &[f64], out: &mut [f64], f: F)
+    fn for_rows<T: Real, F>(&self, x: &[T], out: &mut [T], f: F)
     where
-        F: Fn(usize, &[f64], &mut [f64]) + Sync,
+        F: Fn(usize, &[T], &mut [T]) + Sync,
     {
         let [nx, ny, _] = self.shape;
         out.par_chunks_mut(nx * ny)
@@ -347,18 +349,18 @@ impl Stencil {
     }
 
     /// y = A x.
-    pub fn apply(&self, x: &[f64], y: &mut [f64]) {
+    pub fn apply<T: Real>(&self, x: &[T], y: &mut [T]) {
         self.for_rows(x, y, |base, off, yr| {
             let n = yr.len();
             let (d, xr) = (&self.diag[base..base + n], &x[base..base + n]);
             for (i, yi) in yr.iter_mut().enumerate() {
-                *yi = d[i] as f64 * xr[i] - off[i];
+                *yi = T::from_f32(d[i]) * xr[i] - off[i];
             }
         });
     }
 
     /// r = b − A x.
-    pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
+    pub fn residual<T: Real>(&self, x: &[T], b: &[T], r: &mut [T]) {
         self.for_rows(x, r, |base, off, rr| {
             let n = rr.len();
             let (d, xr, br) = (
@@ -367,21 +369,21 @@ impl Stencil {
                 &b[base..base + n],
             );
             for (i, ri) in rr.iter_mut().enumerate() {
-                *ri = br[i] - d[i] as f64 * xr[i] + off[i];
+                *ri = br[i] - T::from_f32(d[i]) * xr[i] + off[i];
             }
         });
     }
 
     /// The residual `b − A x` of row (j, k) into `out` (length nx): the row kernel of
     /// [`Stencil::residual`], for fused kernels (the multigrid's residual + restriction).
-    pub(super) fn residual_row(
+    pub(super) fn residual_row<T: Real>(
         &self,
-        x: &[f64],
-        b: &[f64],
+        x: &[T],
+        b: &[T],
         j: usize,
         k: usize,
-        rs: &mut RowScratch,
-        out: &mut [f64],
+        rs: &mut RowScratch<T>,
+        out: &mut [T],
     ) {
         self.offdiag_row(x, j, k, rs);
         let base = self.row_start(j, k);
@@ -393,12 +395,13 @@ impl Stencil {
             &rs.off[..n],
         );
         for (i, ri) in out.iter_mut().enumerate() {
-            *ri = br[i] - d[i] as f64 * xr[i] + off[i];
+            *ri = br[i] - T::from_f32(d[i]) * xr[i] + off[i];
         }
     }
 
     /// One damped-Jacobi sweep: `x_new = x + ω D⁻¹ (b − A x)` (inactive nodes keep `b`).
-    pub fn jacobi(&self, omega: f64, x: &[f64], b: &[f64], x_new: &mut [f64]) {
+    pub fn jacobi<T: Real>(&self, omega: f64, x: &[T], b: &[T], x_new: &mut [T]) {
+        let omega = T::from_f64(omega);
         self.for_rows(x, x_new, |base, off, xr| {
             let n = xr.len();
             let (dr, xo, br, act) = (
@@ -408,7 +411,7 @@ impl Stencil {
                 &self.active[base..base + n],
             );
             for (i, xi) in xr.iter_mut().enumerate() {
-                let d = dr[i] as f64;
+                let d = T::from_f32(dr[i]);
                 let v = xo[i] + omega * (br[i] - d * xo[i] + off[i]) / d;
                 *xi = if act[i] { v } else { br[i] };
             }
@@ -417,13 +420,18 @@ impl Stencil {
 
     /// The first damped-Jacobi sweep from x = 0, `x_new = ω D⁻¹ b` (inactive nodes take `b`),
     /// without the stencil pass; the same floating-point result as [`Stencil::jacobi`] on 0.
-    pub fn jacobi_from_zero(&self, omega: f64, b: &[f64], x_new: &mut [f64]) {
+    pub fn jacobi_from_zero<T: Real>(&self, omega: f64, b: &[T], x_new: &mut [T]) {
+        let omega = T::from_f64(omega);
         x_new
             .par_iter_mut()
             .zip(b.par_iter())
             .zip(self.diag.par_iter().zip(self.active.par_iter()))
             .for_each(|((xi, bi), (d, &act))| {
-                *xi = if act { omega * *bi / *d as f64 } else { *bi };
+                *xi = if act {
+                    omega * *bi / T::from_f32(*d)
+                } else {
+                    *bi
+                };
             });
     }
 

@@ -23,6 +23,11 @@ pub struct MultigridParams {
     pub coarsest_nodes: usize,
     /// Cycles per preconditioner application (a stationary iteration; still linear and symmetric).
     pub cycles: usize,
+    /// Run the cycle on `f32` work vectors (the Krylov solver stays `f64`): half the memory
+    /// traffic. Off by default (the diffusion CG); on for the Stokes velocity and BFBt
+    /// pressure-Poisson cycles ([`StokesParams::default`]).
+    #[serde(default)]
+    pub f32_work: bool,
 }
 
 impl Default for MultigridParams {
@@ -34,6 +39,7 @@ impl Default for MultigridParams {
             coarse_scale: 1.0,
             coarsest_nodes: 512,
             cycles: 1,
+            f32_work: false,
         }
     }
 }
@@ -114,6 +120,7 @@ impl Default for BfbtParams {
             // (docs/performance.md).
             multigrid: MultigridParams {
                 smoothing_sweeps: 3,
+                f32_work: true,
                 ..MultigridParams::default()
             },
         }
@@ -131,7 +138,12 @@ impl Default for StokesParams {
             subvoxel_close_covered_faces: false,
             pressure: PressurePreconditioner::Auto,
             bfbt: BfbtParams::default(),
-            multigrid: MultigridParams::default(),
+            // f32 cycles: on the 64³ and 128³ random packings the same MINRES iterations and
+            // k within 5e-14 relative of f64 cycles, at 0.8× the CPU time (docs/performance.md).
+            multigrid: MultigridParams {
+                f32_work: true,
+                ..MultigridParams::default()
+            },
         }
     }
 }

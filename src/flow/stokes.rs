@@ -33,8 +33,10 @@
 //!   iterations (each ≈ one W-cycle per component, two pressure-Poisson cycles with BFBt,
 //!   plus one operator product), keeps six work vectors besides the solution (see
 //!   [`linalg::minres`]), and is matrix-free: the operators are 7-point stencils with `f32`
-//!   integer weights, all arithmetic in `f64`; the right-hand side (small integers) is
-//!   stored as `f32`.
+//!   integer weights; MINRES and the operator products are `f64`, the multigrid cycles of
+//!   the preconditioner run on `f32` work vectors (half the memory traffic of the dominant
+//!   part; the coarsest solve is `f64`) unless [`super::MultigridParams::f32_work`] is off;
+//!   the right-hand side (small integers) is stored as `f32`.
 //!
 //! Memory: the MINRES vectors hold only the unknowns that can be non-zero — the open faces
 //! and the fluid cells ([`super::compact`], ≈ 48 % of all faces and cells for a 50 %-porous
@@ -1058,7 +1060,12 @@ fn solve_stokes(
     let mut extra = serde_json::Map::new();
     extra.insert(
         "method".into(),
-        "MAC finite volumes, MINRES + aggregation-multigrid W-cycle, f64".into(),
+        if params.multigrid.f32_work {
+            "MAC finite volumes, MINRES (f64) + aggregation-multigrid W-cycle (f32 work vectors)"
+        } else {
+            "MAC finite volumes, MINRES + aggregation-multigrid W-cycle, f64"
+        }
+        .into(),
     );
     extra.insert(
         "pressure_preconditioner".into(),
