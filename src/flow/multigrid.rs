@@ -546,6 +546,55 @@ mod tests {
         }
     }
 
+    /// An `f32` cycle is the `f64` cycle up to `f32` rounding (relative 1e-6 here), and as
+    /// a CG preconditioner it needs the same number of iterations to 1e-8.
+    #[test]
+    fn f32_cycle_matches_the_f64_cycle_to_single_precision() {
+        let s = laplacian(24);
+        let n = s.len();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let p64 = MultigridParams::default();
+        let p32 = MultigridParams {
+            f32_work: true,
+            ..Default::default()
+        };
+        let (m64, m32) = (
+            Multigrid::new(s.clone(), &p64),
+            Multigrid::new(s.clone(), &p32),
+        );
+        let (mut z64, mut z32) = (vec![0.0; n], vec![0.0; n]);
+        m64.precondition(&b, &mut z64);
+        m32.precondition(&b, &mut z32);
+        let norm = z64.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let diff = z64
+            .iter()
+            .zip(&z32)
+            .map(|(a, c)| (a - c) * (a - c))
+            .sum::<f64>()
+            .sqrt();
+        assert!(diff > 0.0 && diff < 1e-6 * norm, "{diff} vs {norm}");
+        let iterations = |mg: &Multigrid| {
+            let mut x = vec![0.0; n];
+            let info = crate::flow::linalg::pcg(
+                |x, y| s.apply(x, y),
+                |r, z| mg.precondition(r, z),
+                &b,
+                &mut x,
+                200,
+                |_, _, r| {
+                    if r < 1e-8 {
+                        crate::flow::linalg::Control::Stop
+                    } else {
+                        crate::flow::linalg::Control::Continue
+                    }
+                },
+            );
+            assert!(info.stopped, "{info:?}");
+            info.iterations
+        };
+        assert_eq!(iterations(&m64), iterations(&m32));
+    }
+
     #[test]
     fn mg_preconditioned_cg_converges_fast_and_coarse_operator_is_galerkin() {
         let s = laplacian(24);
