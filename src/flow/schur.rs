@@ -39,6 +39,7 @@
 use super::multigrid::{CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::BfbtParams;
+use super::real::Real;
 use rayon::prelude::*;
 
 /// Diagonal shift of the pure-Neumann pressure Laplacian (see the module doc).
@@ -134,7 +135,7 @@ impl Mac {
 
 /// `u = G_a p` on the open faces of component `a` (0 on closed faces); the outlet face of an
 /// open axis sees p = 0 beyond it, like the stokes gradient.
-fn gradient(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [f64]) {
+fn gradient<T: Real>(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [T]) {
     let cs = mac.comp_shape[a];
     u.par_chunks_mut(cs[0] * cs[1])
         .enumerate()
@@ -144,18 +145,18 @@ fn gradient(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [f64]) {
                     let f = [i, j, k];
                     let out = &mut plane[i + cs[0] * j];
                     if !active[mac.face_index(a, f)] {
-                        *out = 0.0;
+                        *out = T::ZERO;
                         continue;
                     }
                     let hi = mac.high_cell(a, f).map_or(0.0, |c| p[c]);
-                    *out = hi - p[mac.low_cell(a, f)];
+                    *out = T::from_f64(hi - p[mac.low_cell(a, f)]);
                 }
             }
         });
 }
 
 /// `out += G_aᵀ u` per cell (= −∂u_a/∂x_a), the transpose of [`gradient`].
-fn add_divergence(mac: &Mac, a: usize, u: &[f64], out: &mut [f64]) {
+fn add_divergence<T: Real>(mac: &Mac, a: usize, u: &[T], out: &mut [f64]) {
     let n = mac.n;
     out.par_chunks_mut(n[0] * n[1])
         .enumerate()
@@ -165,17 +166,17 @@ fn add_divergence(mac: &Mac, a: usize, u: &[f64], out: &mut [f64]) {
                     let c = [i, j, k];
                     let lo = mac.face_index(a, c);
                     let hi = mac.high_face(a, c);
-                    plane[i + n[0] * j] += u[lo] - u[hi];
+                    plane[i + n[0] * j] += (u[lo] - u[hi]).to_f64();
                 }
             }
         });
 }
 
 /// `u ← D⁻¹ u` with D the diagonal of the velocity operator (scaled BFBt).
-fn scale_by_inverse_diagonal(op: &Stencil, u: &mut [f64]) {
+fn scale_by_inverse_diagonal<T: Real>(op: &Stencil, u: &mut [T]) {
     u.par_iter_mut()
         .zip(op.diag.par_iter())
-        .for_each(|(v, d)| *v /= *d as f64);
+        .for_each(|(v, d)| *v = *v / T::from_f32(*d));
 }
 
 /// The pressure Laplacian `P = Gᵀ G` on the cells (see the module doc), built face by face
@@ -232,6 +233,9 @@ pub struct Bfbt {
     poisson: Multigrid,
     identity_shift: f64,
     scaled: bool,
+    /// The middle product Gᵀ A G on `f32` face vectors ([`super::MultigridParams::f32_work`] of
+    /// the Poisson cycle).
+    f32_work: bool,
     /// Cells with at least one open face (the rest get the identity).
     active: Vec<bool>,
 }
@@ -254,7 +258,27 @@ impl Bfbt {
             poisson: Multigrid::new(p, &params.multigrid),
             identity_shift: params.identity_shift,
             scaled: params.scaled,
+            f32_work: params.multigrid.f32_work,
             active,
+        }
+    }
+
+    /// z += Σ_a G_aᵀ A_a G_a q with face vectors of type `T` (the gradient rounded to `T`).
+    fn add_gt_a_g<T: Real>(&self, velocity: [&Stencil; 3], q: &[f64], z: &mut [f64]) {
+        let mut u: Vec<T> = Vec::new();
+        let mut au: Vec<T> = Vec::new();
+        for (a, op) in velocity.iter().enumerate() {
+            u.resize(op.len(), T::ZERO);
+            au.resize(op.len(), T::ZERO);
+            gradient(&self.mac, a, &op.active, q, &mut u);
+            if self.scaled {
+                scale_by_inverse_diagonal(op, &mut u);
+            }
+            op.apply(&u, &mut au);
+            if self.scaled {
+                scale_by_inverse_diagonal(op, &mut au);
+            }
+            add_divergence(&self.mac, a, &au, z);
         }
     }
 
@@ -282,25 +306,14 @@ impl Bfbt {
         // has two active cells), so r needs no masking.
         let mut q = vec![0.0; cells];
         self.poisson.precondition_with(r, &mut q, scratch);
-        // z = Σ_a G_aᵀ A_a G_a q, one component at a time (z is the only cell-sized output).
+        // z = Σ_a G_aᵀ A_a G_a q, one component at a time (z is the only cell-sized output),
+        // on f32 face vectors when the Poisson cycles are f32 too.
         z.par_iter_mut().for_each(|v| *v = 0.0);
-        let mut u = Vec::new();
-        let mut au = Vec::new();
-        for (a, op) in velocity.iter().enumerate() {
-            u.resize(op.len(), 0.0);
-            au.resize(op.len(), 0.0);
-            gradient(&self.mac, a, &op.active, &q, &mut u);
-            if self.scaled {
-                scale_by_inverse_diagonal(op, &mut u);
-            }
-            op.apply(&u, &mut au);
-            if self.scaled {
-                scale_by_inverse_diagonal(op, &mut au);
-            }
-            add_divergence(&self.mac, a, &au, z);
+        if self.f32_work {
+            self.add_gt_a_g::<f32>(velocity, &q, z);
+        } else {
+            self.add_gt_a_g::<f64>(velocity, &q, z);
         }
-        drop(u);
-        drop(au);
         self.poisson.precondition_with(z, &mut q, scratch);
         let alpha = self.identity_shift;
         z.par_iter_mut()
