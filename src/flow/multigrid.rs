@@ -10,9 +10,15 @@
 //! same number of sweeps before and after), the coarsest level is solved by dense Cholesky,
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —
 //! what CG and MINRES need from a preconditioner. Every kernel is deterministic in parallel.
+//!
+//! The cycle runs on `f64` or, with [`MultigridParams::f32_work`], `f32` work vectors (the
+//! coarsest solve is `f64` either way); its work buffers ([`CycleScratch`]) are reused from
+//! one application to the next and shared between hierarchies. The fine residual is never
+//! stored: it is computed row by row where it is restricted.
 
-use super::operators::Stencil;
+use super::operators::{RowScratch, Stencil};
 use super::params::MultigridParams;
+use super::real::Real;
 use rayon::prelude::*;
 
 /// One coarse level: its operator and the map from the finer level.
@@ -25,9 +31,33 @@ struct Level {
 #[derive(Debug, Clone)]
 struct CoarseSolver {
     nodes: Vec<usize>,
-    /// Lower-triangular factor, row-major n×n; `None` when the factorisation failed
-    /// (then Jacobi sweeps are used).
+    /// Transpose Lᵀ of the lower-triangular Cholesky factor, row-major n×n: both
+    /// substitutions then read contiguous rows (of Lᵀ) instead of columns strided by n, with
+    /// the same operations in the same order; `None` when the factorisation failed (then
+    /// Jacobi sweeps are used).
     factor: Option<Vec<f64>>,
+}
+
+/// Work buffers of the multigrid cycle, reused from one cycle to the next and shared by
+/// every hierarchy that is cycled with them (one per Stokes system: the three velocity
+/// components and the pressure Poisson operator take turns), so that a cycle neither
+/// allocates, page-faults nor zero-fills its temporaries. Per level: the fine-level sweep
+/// buffer and the coarse right-hand side and solution. Every buffer is fully written before
+/// it is read, so what a previous hierarchy left in it does not matter.
+#[derive(Debug, Default)]
+pub struct CycleScratch {
+    levels: Vec<LevelScratch<f64>>,
+    levels32: Vec<LevelScratch<f32>>,
+    /// The right-hand side and the result of an `f32` cycle.
+    b32: Vec<f32>,
+    x32: Vec<f32>,
+}
+
+#[derive(Debug, Default)]
+struct LevelScratch<T> {
+    t: Vec<T>,
+    rc: Vec<T>,
+    xc: Vec<T>,
 }
 
 /// A multigrid hierarchy built once for one operator.
@@ -112,6 +142,7 @@ fn coarsen(fine: &Stencil) -> Stencil {
 }
 
 /// Restriction rc = Pᵀ r (sums over the active children of each coarse node).
+#[cfg(test)]
 fn restrict(fine: &Stencil, coarse: &Stencil, r: &[f64], rc: &mut [f64]) {
     let [nx, ny, nz] = fine.shape;
     let [cx, cy, _] = coarse.shape;
@@ -132,19 +163,51 @@ fn restrict(fine: &Stencil, coarse: &Stencil, r: &[f64], rc: &mut [f64]) {
         });
 }
 
-/// x += s · P xc.
-fn prolong_add(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[f64], x: &mut [f64]) {
+/// rc = Pᵀ (b − A x): the residual of each fine row computed where it is restricted, so
+/// that the fine residual is never stored. Each coarse value sums its active children in
+/// the order of [`restrict`] (z, y, x ascending): the same result bit for bit.
+fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T], rc: &mut [T]) {
+    let [nx, ny, nz] = fine.shape;
+    let [cx, cy, _] = coarse.shape;
+    rc.par_chunks_mut(cx * cy)
+        .enumerate()
+        .for_each(|(kc, plane)| {
+            plane.iter_mut().for_each(|v| *v = T::ZERO);
+            let mut rs = RowScratch::new(nx);
+            let mut row = vec![T::ZERO; nx];
+            for k in (2 * kc)..(2 * kc + 2).min(nz) {
+                for j in 0..ny {
+                    fine.residual_row(x, b, j, k, &mut rs, &mut row);
+                    let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
+                    let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
+                    for (i, (&r, &a)) in row.iter().zip(act).enumerate() {
+                        if a {
+                            out[i / 2] += r;
+                        }
+                    }
+                }
+            }
+        });
+}
+
+/// x += s · P xc (row by row, the coarse row read once per fine row; a select instead of a
+/// branch so the loop vectorises, the same values bit for bit).
+fn prolong_add<T: Real>(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[T], x: &mut [T]) {
     let [nx, ny, _] = fine.shape;
     let [cx, cy, _] = coarse.shape;
+    let s = T::from_f64(s);
     x.par_chunks_mut(nx * ny)
         .enumerate()
         .for_each(|(k, plane)| {
             for j in 0..ny {
+                let c0 = cx * (j / 2 + cy * (k / 2));
+                let xrow = &xc[c0..c0 + cx];
+                let f0 = nx * (j + ny * k);
+                let act = &fine.active[f0..f0 + nx];
+                let out = &mut plane[nx * j..nx * (j + 1)];
                 for i in 0..nx {
-                    let f = i + nx * (j + ny * k);
-                    if fine.active[f] {
-                        plane[i + nx * j] += s * xc[i / 2 + cx * (j / 2 + cy * (k / 2))];
-                    }
+                    let v = out[i] + s * xrow[i / 2];
+                    out[i] = if act[i] { v } else { out[i] };
                 }
             }
         });
@@ -201,38 +264,50 @@ impl CoarseSolver {
                 a[i * n + j] = s / d;
             }
         }
-        CoarseSolver {
-            nodes,
-            factor: ok.then_some(a),
-        }
+        let factor = ok.then(|| {
+            let mut lt = vec![0.0f64; n * n];
+            for i in 0..n {
+                for k in 0..=i {
+                    lt[k * n + i] = a[i * n + k];
+                }
+            }
+            lt
+        });
+        CoarseSolver { nodes, factor }
     }
 
-    fn solve(&self, op: &Stencil, b: &[f64], x: &mut [f64]) {
-        x.iter_mut().for_each(|v| *v = 0.0);
+    /// x = A_c⁻¹ b on the active nodes (0 elsewhere), in `f64` whatever the vectors' type.
+    fn solve<T: Real>(&self, op: &Stencil, b: &[T], x: &mut [T]) {
+        x.iter_mut().for_each(|v| *v = T::ZERO);
         let n = self.nodes.len();
         match &self.factor {
-            Some(l) => {
-                let mut y: Vec<f64> = self.nodes.iter().map(|&c| b[c]).collect();
-                for i in 0..n {
-                    let mut s = y[i];
-                    for k in 0..i {
-                        s -= l[i * n + k] * y[k];
+            Some(lt) => {
+                let mut y: Vec<f64> = self.nodes.iter().map(|&c| b[c].to_f64()).collect();
+                // Forward substitution column by column: y[i] still receives its terms
+                // l_ik·y_k in ascending k, as in the row-wise form, but the inner loop runs
+                // over independent i (vectorisable) along a row of Lᵀ.
+                for k in 0..n {
+                    let yk = y[k] / lt[k * n + k];
+                    y[k] = yk;
+                    let col = &lt[k * n + k + 1..(k + 1) * n];
+                    for (yi, lik) in y[k + 1..].iter_mut().zip(col) {
+                        *yi -= lik * yk;
                     }
-                    y[i] = s / l[i * n + i];
                 }
                 for i in (0..n).rev() {
                     let mut s = y[i];
+                    let row = &lt[i * n..(i + 1) * n];
                     for k in (i + 1)..n {
-                        s -= l[k * n + i] * y[k];
+                        s -= row[k] * y[k];
                     }
-                    y[i] = s / l[i * n + i];
+                    y[i] = s / lt[i * n + i];
                 }
                 for (p, &c) in self.nodes.iter().enumerate() {
-                    x[c] = y[p];
+                    x[c] = T::from_f64(y[p]);
                 }
             }
             None => {
-                let mut t = vec![0.0; x.len()];
+                let mut t = vec![T::ZERO; x.len()];
                 for _ in 0..50 {
                     op.jacobi(0.8, x, b, &mut t);
                     x.copy_from_slice(&t);
@@ -272,53 +347,144 @@ impl Multigrid {
         self.levels.len()
     }
 
-    /// z = M⁻¹ r: one cycle from a zero initial guess.
+    /// z = M⁻¹ r: one cycle from a zero initial guess (with temporary work buffers).
     pub fn precondition(&self, r: &[f64], z: &mut [f64]) {
-        self.cycle(0, r, z);
+        self.precondition_with(r, z, &mut CycleScratch::default());
+    }
+
+    /// [`Multigrid::precondition`] with reusable work buffers (the same result bit for bit).
+    ///
+    /// With [`MultigridParams::f32_work`] the cycle runs on `f32` copies of `r` and `z`
+    /// (rounded once on the way in, widened exactly on the way out; the coarsest solve stays
+    /// `f64`): a fixed linear operator up to `f32` rounding (relative 6e-8), far below what
+    /// a preconditioner needs, at half the memory traffic and twice the SIMD width.
+    pub fn precondition_with(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
+        if self.params.f32_work {
+            Self::size_levels(&self.levels, &mut scratch.levels32);
+            scratch.b32.resize(r.len(), 0.0);
+            scratch.x32.resize(r.len(), 0.0);
+        } else {
+            Self::size_levels(&self.levels, &mut scratch.levels);
+        }
+        self.cycle_once(r, z, scratch);
         if self.params.cycles > 1 {
             let op = &self.levels[0].op;
             let mut res = vec![0.0; r.len()];
             let mut dz = vec![0.0; r.len()];
             for _ in 1..self.params.cycles {
                 op.residual(z, r, &mut res);
-                self.cycle(0, &res, &mut dz);
+                self.cycle_once(&res, &mut dz, scratch);
                 z.iter_mut().zip(&dz).for_each(|(a, b)| *a += b);
             }
         }
     }
 
-    fn cycle(&self, l: usize, b: &[f64], x: &mut [f64]) {
+    /// One cycle z = M⁻¹ r in the configured precision (no repetition).
+    fn cycle_once(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
+        if self.params.f32_work {
+            let CycleScratch {
+                levels32, b32, x32, ..
+            } = scratch;
+            b32.par_iter_mut()
+                .zip(r.par_iter())
+                .for_each(|(b, r)| *b = *r as f32);
+            self.cycle(0, b32, x32, levels32);
+            z.par_iter_mut()
+                .zip(x32.par_iter())
+                .for_each(|(z, x)| *z = *x as f64);
+        } else {
+            self.cycle(0, r, z, &mut scratch.levels);
+        }
+    }
+
+    /// Give `levels` one entry per non-coarsest level of `hierarchy` with buffers of its
+    /// sizes (capacity only grows; their contents are not cleared).
+    fn size_levels<T: Real>(hierarchy: &[Level], levels: &mut Vec<LevelScratch<T>>) {
+        let depth = hierarchy.len();
+        if levels.len() < depth {
+            levels.resize_with(depth, || LevelScratch {
+                t: Vec::new(),
+                rc: Vec::new(),
+                xc: Vec::new(),
+            });
+        }
+        for (l, s) in levels.iter_mut().enumerate().take(depth - 1) {
+            let n = hierarchy[l].op.len();
+            let nc = hierarchy[l + 1].op.len();
+            s.t.resize(n, T::ZERO);
+            s.rc.resize(nc, T::ZERO);
+            s.xc.resize(nc, T::ZERO);
+        }
+    }
+
+    /// Sweeps `x ← x + ω D⁻¹ (b − A x)` alternating between `x` and `t` (no copies); the
+    /// result ends in `x` (one copy when the count is odd). With `from_zero` the first sweep
+    /// starts from x = 0 (then `x` need not be initialised).
+    fn smooth<T: Real>(
+        &self,
+        op: &Stencil,
+        sweeps: usize,
+        from_zero: bool,
+        b: &[T],
+        x: &mut [T],
+        t: &mut [T],
+    ) {
+        let omega = self.params.jacobi_omega;
+        if sweeps == 0 {
+            if from_zero {
+                x.iter_mut().for_each(|v| *v = T::ZERO);
+            }
+            return;
+        }
+        // in_x: whether the current iterate is in x.
+        let mut in_x;
+        let mut rest = sweeps;
+        if from_zero {
+            // Land the first sweep so that the last one ends in x.
+            if sweeps % 2 == 1 {
+                op.jacobi_from_zero(omega, b, x);
+                in_x = true;
+            } else {
+                op.jacobi_from_zero(omega, b, t);
+                in_x = false;
+            }
+            rest -= 1;
+        } else {
+            in_x = true;
+        }
+        for _ in 0..rest {
+            if in_x {
+                op.jacobi(omega, x, b, t);
+            } else {
+                op.jacobi(omega, t, b, x);
+            }
+            in_x = !in_x;
+        }
+        if !in_x {
+            x.copy_from_slice(t);
+        }
+    }
+
+    fn cycle<T: Real>(&self, l: usize, b: &[T], x: &mut [T], scratch: &mut [LevelScratch<T>]) {
         let op = &self.levels[l].op;
         if l + 1 == self.levels.len() {
             self.coarse.solve(op, b, x);
             return;
         }
         let p = &self.params;
-        let n = op.len();
-        let mut t = vec![0.0; n];
+        let (here, below) = scratch
+            .split_first_mut()
+            .expect("scratch sized for the depth");
+        let LevelScratch { t, rc, xc } = here;
         // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
-        if p.smoothing_sweeps == 0 {
-            x.iter_mut().for_each(|v| *v = 0.0);
-        } else {
-            op.jacobi_from_zero(p.jacobi_omega, b, x);
-        }
-        for _ in 1..p.smoothing_sweeps {
-            op.jacobi(p.jacobi_omega, x, b, &mut t);
-            x.copy_from_slice(&t);
-        }
+        self.smooth(op, p.smoothing_sweeps, true, b, x, t);
         let cop = &self.levels[l + 1].op;
-        let mut rc = vec![0.0; cop.len()];
-        let mut xc = vec![0.0; cop.len()];
         for _ in 0..p.cycle_index.max(1) {
-            op.residual(x, b, &mut t);
-            restrict(op, cop, &t, &mut rc);
-            self.cycle(l + 1, &rc, &mut xc);
-            prolong_add(op, cop, p.coarse_scale, &xc, x);
+            residual_restrict(op, cop, x, b, rc);
+            self.cycle(l + 1, rc, xc, below);
+            prolong_add(op, cop, p.coarse_scale, xc, x);
         }
-        for _ in 0..p.smoothing_sweeps {
-            op.jacobi(p.jacobi_omega, x, b, &mut t);
-            x.copy_from_slice(&t);
-        }
+        self.smooth(op, p.smoothing_sweeps, false, b, x, t);
     }
 }
 
@@ -344,6 +510,89 @@ mod tests {
             }
         }
         s
+    }
+
+    /// The fused residual + restriction equals the residual followed by the restriction bit
+    /// for bit, and a cycle with shared, reused work buffers (left dirty by a hierarchy of
+    /// another size) equals one with fresh buffers bit for bit.
+    #[test]
+    fn fused_residual_restriction_and_reused_scratch_are_bit_identical() {
+        let s = laplacian(12);
+        let c = coarsen(&s);
+        let n = s.len();
+        let x: Vec<f64> = (0..n).map(|i| ((i * 31) % 17) as f64 * 0.1 - 0.7).collect();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) % 5) as f64 - 2.0).collect();
+        let mut r = vec![0.0; n];
+        s.residual(&x, &b, &mut r);
+        let (mut rc1, mut rc2) = (vec![0.0; c.len()], vec![1.0; c.len()]);
+        restrict(&s, &c, &r, &mut rc1);
+        residual_restrict(&s, &c, &x, &b, &mut rc2);
+        assert_eq!(rc1, rc2);
+        for sweeps in [1, 2, 3] {
+            let params = MultigridParams {
+                smoothing_sweeps: sweeps,
+                ..Default::default()
+            };
+            let mg = Multigrid::new(s.clone(), &params);
+            let other = Multigrid::new(laplacian(20), &params);
+            let mut scratch = CycleScratch::default();
+            let mut junk = vec![0.0; other.fine().len()];
+            let rhs: Vec<f64> = (0..junk.len()).map(|i| (i % 9) as f64).collect();
+            other.precondition_with(&rhs, &mut junk, &mut scratch);
+            let (mut z1, mut z2) = (vec![0.0; n], vec![5.0; n]);
+            mg.precondition(&b, &mut z1);
+            mg.precondition_with(&b, &mut z2, &mut scratch);
+            assert_eq!(z1, z2, "sweeps {sweeps}");
+        }
+    }
+
+    /// An `f32` cycle is the `f64` cycle up to `f32` rounding (relative 1e-6 here), and as
+    /// a CG preconditioner it needs the same number of iterations to 1e-8.
+    #[test]
+    fn f32_cycle_matches_the_f64_cycle_to_single_precision() {
+        let s = laplacian(24);
+        let n = s.len();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let p64 = MultigridParams::default();
+        let p32 = MultigridParams {
+            f32_work: true,
+            ..Default::default()
+        };
+        let (m64, m32) = (
+            Multigrid::new(s.clone(), &p64),
+            Multigrid::new(s.clone(), &p32),
+        );
+        let (mut z64, mut z32) = (vec![0.0; n], vec![0.0; n]);
+        m64.precondition(&b, &mut z64);
+        m32.precondition(&b, &mut z32);
+        let norm = z64.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let diff = z64
+            .iter()
+            .zip(&z32)
+            .map(|(a, c)| (a - c) * (a - c))
+            .sum::<f64>()
+            .sqrt();
+        assert!(diff > 0.0 && diff < 1e-6 * norm, "{diff} vs {norm}");
+        let iterations = |mg: &Multigrid| {
+            let mut x = vec![0.0; n];
+            let info = crate::flow::linalg::pcg(
+                |x, y| s.apply(x, y),
+                |r, z| mg.precondition(r, z),
+                &b,
+                &mut x,
+                200,
+                |_, _, r| {
+                    if r < 1e-8 {
+                        crate::flow::linalg::Control::Stop
+                    } else {
+                        crate::flow::linalg::Control::Continue
+                    }
+                },
+            );
+            assert!(info.stopped, "{info:?}");
+            info.iterations
+        };
+        assert_eq!(iterations(&m64), iterations(&m32));
     }
 
     #[test]
