@@ -234,8 +234,13 @@ fn same_settled_bed_calendered_by_both_engines() {
 /// The 6c case: the `ellipsoid-12um` preset (55 9-sphere ellipsoids, short axis 12 µm,
 /// aspect 1.5, 50 µm box, about four particles across) under the like-for-like model,
 /// plate at 2 m/s (speed_scale 200, as 6b), the plate force recorded every 200 steps.
-fn ellipsoid_case() -> calsim::case::Case {
+/// `seed` is the case's insertion seed (`case.seed`, which `LiggghtsParams::from_case`
+/// turns into LIGGGHTS' insertion primes); `None` keeps the preset's (1): the CI bed.
+fn ellipsoid_case(seed: Option<u64>) -> calsim::case::Case {
     let mut case = calsim::case::presets::preset_case("ellipsoid-12um").unwrap();
+    if let Some(s) = seed {
+        case.seed = s;
+    }
     case.dem.speed_scale = 200.0;
     case.dem.output_every = 200;
     calsim::workflow::crossval::like_for_like_case(&case).unwrap()
@@ -344,7 +349,7 @@ fn multisphere_study() {
     };
     let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
     std::fs::create_dir_all(&root).unwrap();
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let mut lp = ellipsoid_liggghts(&case);
     if let Ok(g) = std::env::var("CALSIM_6C_GSETTLE") {
         lp.settle_gravity_m_s2 = g.parse().unwrap();
@@ -423,7 +428,7 @@ fn multisphere_trace() {
     };
     let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
     std::fs::create_dir_all(&root).unwrap();
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let lp = ellipsoid_liggghts(&case);
     let lig = ellipsoid_liggghts_run(&lp, &root);
     let settled = &lig.packings[0];
@@ -609,7 +614,7 @@ fn multisphere_probe() {
     let root = std::path::PathBuf::from(std::env::var_os("CALSIM_6C_DIR").expect("CALSIM_6C_DIR"));
     let probe =
         std::path::PathBuf::from(std::env::var_os("CALSIM_6C_PROBE").expect("CALSIM_6C_PROBE"));
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let lp = ellipsoid_liggghts(&case);
     let lig = ellipsoid_liggghts_run(&lp, &root);
     // CALSIM_6C_PROBE_SNAPSHOT=k: start from LIGGGHTS' k-th snapshot (0: degree 0), its
@@ -935,7 +940,7 @@ fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
     let Some(_) = tools::require_or_skip("liggghts", name) else {
         return;
     };
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let lp = ellipsoid_liggghts(&case);
     let tmp = tempfile::tempdir().unwrap();
     // CALSIM_TEST_KEEP=DIR keeps the LIGGGHTS run for inspection.
@@ -1044,6 +1049,263 @@ fn multisphere_bed_from_liggghts_calendered_by_both_engines() {
             }
         }
     }
+}
+
+/// Two-sided 95 % Student-t quantile t(0.975, df): the half-width of a 95 % interval of
+/// a mean from K = df + 1 paired differences is t · SE. Table values; for df > 30 the
+/// df = 30 value (2.042, larger than the true 2.021 … 1.960: conservative).
+fn t975(df: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    T[df.clamp(1, 30) - 1]
+}
+
+/// Mean, sample standard deviation (K − 1) and standard error sd/√K of `v`.
+fn mean_sd_se(v: &[f64]) -> (f64, f64, f64) {
+    let k = v.len() as f64;
+    let m = v.iter().sum::<f64>() / k;
+    let sd = if v.len() > 1 {
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (k - 1.0)).sqrt()
+    } else {
+        f64::NAN
+    };
+    (m, sd, sd / k.sqrt())
+}
+
+/// Outcome of the ensemble decision rule for one criterion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Verdict {
+    /// The 95 % interval of the mean paired difference lies inside ±tolerance.
+    Met,
+    /// The 95 % interval lies entirely outside ±tolerance.
+    Failed,
+    /// The interval straddles a tolerance edge; `beds` is how many beds would decide it
+    /// if the mean and sd stayed as measured (None: never, the mean sits on the edge).
+    Undecided { beds: Option<usize> },
+}
+
+/// The decision rule of [`multisphere_ensemble`] on the paired differences `d` (one per
+/// bed) against a tolerance `tol` on their mean: with m the mean, SE = sd/√K and
+/// h = t(0.975, K − 1) · SE, met when |m| + h ≤ tol, failed when |m| − h > tol,
+/// undecided otherwise.
+fn decide(d: &[f64], tol: f64) -> Verdict {
+    let (m, sd, se) = mean_sd_se(d);
+    let h = t975(d.len() - 1) * se;
+    if m.abs() + h <= tol {
+        return Verdict::Met;
+    }
+    if m.abs() - h > tol {
+        return Verdict::Failed;
+    }
+    let gap = (tol - m.abs()).abs();
+    let beds = (d.len()..=100_000)
+        .find(|&k| t975(k - 1) * sd / (k as f64).sqrt() < gap)
+        .filter(|_| gap > 0.0);
+    Verdict::Undecided { beds }
+}
+
+/// One engine's snapshots of one bed, per degree:
+/// [degree %, porosity, mean inclination °, top pressure Pa, bodies, sub-spheres].
+fn ensemble_rows(pks: &[calsim::model::Packing], body_volume_m3: f64) -> Vec<[f64; 6]> {
+    pks.iter()
+        .map(|p| {
+            [
+                p.degree_pct,
+                bed_porosity(p, body_volume_m3),
+                p.mean_inclination_deg().unwrap(),
+                p.top_pressure_pa,
+                p.bodies.len() as f64,
+                p.spheres.len() as f64,
+            ]
+        })
+        .collect()
+}
+
+/// Item 6c at 30 % decided on an ensemble (ignored; `scripts/dem-parity-ensemble.sh`,
+/// i.e. `CALSIM_ENSEMBLE_BEDS=K CALSIM_TEST_KEEP=DIR cargo test --test dem_parity
+/// multisphere_ensemble -- --ignored --nocapture`). K independent 6c beds (insertion
+/// seeds `CALSIM_ENSEMBLE_FIRST_SEED` (default 1, the CI bed) … +K−1, default K = 8),
+/// each settled and calendered by LIGGGHTS and its degree-0 packing calendered by the
+/// native engine, exactly as [`multisphere_bed_from_liggghts_calendered_by_both_engines`]
+/// (its base run; on one rayon thread, result independent of the thread count). With
+/// `CALSIM_TEST_KEEP=DIR` both engines' results of a bed are kept in
+/// `DIR/multisphere_ensemble/seed_S/` (`liggghts.json`, `native.json`) and reused (delete
+/// them after changing either engine).
+///
+/// A single 55-clump bed cannot decide the 30 % criteria (its ±1 ulp self-spread is
+/// about the tolerance), but the chaos is independent from bed to bed, so the mean of
+/// the paired per-bed differences can. Decision rule (`decide`), on
+/// d = ln(P_native / P_LIGGGHTS) at 30 % with tolerance ln(1.10) (pressure within 10 %),
+/// and on d = inclination_native − inclination_LIGGGHTS with tolerance 2° (at every
+/// degree): with m the mean of d over the K beds, SE = sd/√K and h = t(0.975, K − 1) · SE
+/// (the half-width of the 95 % interval of m), the criterion is **met** when |m| + h ≤ tol,
+/// **failed** when |m| − h > tol, **undecided** otherwise (then the number of beds that
+/// would decide it at the measured mean and sd is printed).
+///
+/// Asserted: no body lost and the porosity within 0.01 on every bed at every degree,
+/// LIGGGHTS' 30 % pressure above 1e8 Pa on every bed (the bed carries load), and no
+/// criterion *failed*. An undecided outcome is printed, not asserted. The 10 and 20 %
+/// pressure statistics are printed as data (not 6c criteria).
+#[test]
+#[ignore]
+fn multisphere_ensemble() {
+    let name = "multisphere_ensemble";
+    let Some(_) = tools::require_or_skip("liggghts", name) else {
+        return;
+    };
+    let env = |k: &str, d: u64| -> u64 {
+        std::env::var(k)
+            .map(|v| {
+                v.parse()
+                    .unwrap_or_else(|_| panic!("{k}={v}: not a number"))
+            })
+            .unwrap_or(d)
+    };
+    let beds = env("CALSIM_ENSEMBLE_BEDS", 8);
+    let first = env("CALSIM_ENSEMBLE_FIRST_SEED", 1);
+    assert!(beds >= 2, "CALSIM_ENSEMBLE_BEDS: at least 2 beds");
+    let tmp = tempfile::tempdir().unwrap();
+    let base = std::env::var_os("CALSIM_TEST_KEEP")
+        .map(|d| std::path::PathBuf::from(d).join(name))
+        .unwrap_or_else(|| tmp.path().to_path_buf());
+    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
+        .unwrap()
+        .clump_volume_m3;
+    // Per bed: (seed, LIGGGHTS steps, LIGGGHTS rows, native rows).
+    let mut all: Vec<(u64, u64, Vec<[f64; 6]>, Vec<[f64; 6]>)> = Vec::new();
+    let t_all = std::time::Instant::now();
+    for seed in first..first + beds {
+        let case = ellipsoid_case(Some(seed));
+        let lp = ellipsoid_liggghts(&case);
+        assert_eq!(lp.seed, seed);
+        let root = base.join(format!("seed_{seed}"));
+        std::fs::create_dir_all(&root).unwrap();
+        let t0 = std::time::Instant::now();
+        let lig = ellipsoid_liggghts_run(&lp, &root);
+        let t_lig = t0.elapsed().as_secs_f64();
+        let native_json = root.join("native.json");
+        let t1 = std::time::Instant::now();
+        let nat: Vec<calsim::model::Packing> = match std::fs::read_to_string(&native_json) {
+            Ok(text) => serde_json::from_str(&text).unwrap(),
+            Err(_) => {
+                let native = calsim::dem::DemParams::from_case(&case);
+                assert_eq!(native.timestep_s, Some(lp.timestep_s), "one time step");
+                let out = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .unwrap()
+                    .install(|| calsim::dem::calender_from(&native, &lig.packings[0], &mut |_| {}))
+                    .unwrap_or_else(|e| panic!("seed {seed}: native: {e}"));
+                std::fs::write(&native_json, serde_json::to_string(&out.packings).unwrap())
+                    .unwrap();
+                out.packings
+            }
+        };
+        eprintln!(
+            "seed {seed}: LIGGGHTS {} steps ({t_lig:.0} s), native ({:.0} s){}",
+            lig.steps,
+            t1.elapsed().as_secs_f64(),
+            if t_lig < 1.0 { " [cached]" } else { "" }
+        );
+        let (rl, rn) = (ensemble_rows(&lig.packings, vb), ensemble_rows(&nat, vb));
+        assert_eq!(rl.len(), 4, "seed {seed}: LIGGGHTS degrees");
+        assert_eq!(rn.len(), 4, "seed {seed}: native degrees");
+        all.push((seed, lig.steps, rl, rn));
+    }
+    eprintln!("{beds} beds in {:.0} s wall", t_all.elapsed().as_secs_f64());
+
+    let count = ellipsoid_case(None).particles.count as f64;
+    let mut failed = Vec::new();
+    for k in 0..4 {
+        let deg = all[0].2[k][0];
+        eprintln!("\n=== degree {deg} % ===");
+        eprintln!("seed | P native | P LIGGGHTS | ratio | incl native | incl LIGGGHTS | porosity native | porosity LIGGGHTS | bodies n/l");
+        let (mut dlp, mut dinc, mut deps, mut pn, mut pl) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        for (seed, _, rl, rn) in &all {
+            let (l, n) = (rl[k], rn[k]);
+            assert_eq!(n[0], deg);
+            assert_eq!(l[0], deg);
+            eprintln!(
+                "{seed} | {:.4e} | {:.4e} | {:.4} | {:.2} | {:.2} | {:.5} | {:.5} | {}/{}",
+                n[3],
+                l[3],
+                n[3] / l[3],
+                n[2],
+                l[2],
+                n[1],
+                l[1],
+                n[4],
+                l[4]
+            );
+            // No body (or sub-sphere) lost by either engine.
+            assert_eq!(n[4], count, "seed {seed} at {deg} %: native bodies");
+            assert_eq!(l[4], count, "seed {seed} at {deg} %: LIGGGHTS bodies");
+            assert_eq!(n[5], 9.0 * count, "seed {seed} at {deg} %: native spheres");
+            assert_eq!(
+                l[5],
+                9.0 * count,
+                "seed {seed} at {deg} %: LIGGGHTS spheres"
+            );
+            assert!(
+                (n[1] - l[1]).abs() < 0.01,
+                "seed {seed} at {deg} %: porosity native {} vs LIGGGHTS {}",
+                n[1],
+                l[1]
+            );
+            if deg == 30.0 {
+                assert!(
+                    l[3] > 1e8,
+                    "seed {seed}: LIGGGHTS pressure {} Pa at 30 %: the bed carries no load",
+                    l[3]
+                );
+            }
+            dinc.push(n[2] - l[2]);
+            deps.push(n[1] - l[1]);
+            if deg > 0.0 {
+                dlp.push((n[3] / l[3]).ln());
+                pn.push(n[3]);
+                pl.push(l[3]);
+            }
+        }
+        let (m, sd, se) = mean_sd_se(&deps);
+        eprintln!("porosity difference native − LIGGGHTS: mean {m:+.2e} ± {se:.1e} (sd {sd:.1e})");
+        let (m, sd, se) = mean_sd_se(&dinc);
+        let v = decide(&dinc, 2.0);
+        eprintln!(
+            "inclination difference native − LIGGGHTS: mean {m:+.3}° ± {se:.3}° (sd {sd:.3}°, 95 % interval ±{:.3}°): criterion 2° {v:?}",
+            t975(dinc.len() - 1) * se
+        );
+        if v == Verdict::Failed {
+            failed.push(format!("inclination at {deg} %"));
+        }
+        if deg > 0.0 {
+            let (m, sd, se) = mean_sd_se(&dlp);
+            let h = t975(dlp.len() - 1) * se;
+            let (mn, _, sen) = mean_sd_se(&pn);
+            let (ml, _, sel) = mean_sd_se(&pl);
+            eprintln!(
+                "pressure: native mean {mn:.4e} ± {sen:.2e} Pa, LIGGGHTS mean {ml:.4e} ± {sel:.2e} Pa; ln(P_native/P_LIGGGHTS) mean {m:+.4} ± {se:.4} (sd {sd:.4}; ratio {:.4}, 95 % interval {:.4} … {:.4})",
+                m.exp(),
+                (m - h).exp(),
+                (m + h).exp()
+            );
+            if deg == 30.0 {
+                let v = decide(&dlp, 1.10f64.ln());
+                eprintln!("pressure criterion at 30 % (|ln ratio| ≤ ln 1.10): {v:?}");
+                if v == Verdict::Failed {
+                    failed.push("pressure at 30 %".into());
+                }
+            }
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "criteria failed on the ensemble: {failed:?}"
+    );
 }
 
 /// The 2-sphere body of the ghost-mass check: spheres of radius 5 µm at x = ∓4 µm.
@@ -1240,7 +1502,7 @@ fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
     let Some(exe) = tools::require_or_skip("liggghts", name) else {
         return;
     };
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let lp = LiggghtsParams::from_case(&case).unwrap();
     // Interior: the touching sub-spheres meet near x = 42.5 µm. Across the boundary:
     // body 1 at 87.5 µm, body 2 at 12.5 µm; they meet at x = 100 µm ≡ 0 through ghosts.
@@ -1331,7 +1593,7 @@ fn clump_on_plate_native_matches_liggghts() {
     else {
         return;
     };
-    let case = ellipsoid_case();
+    let case = ellipsoid_case(None);
     let lp = LiggghtsParams::from_case(&case).unwrap();
     let (start, end) = clump_on_plate(&exe, &lp);
     use calsim::dem::system::System;
