@@ -14,5 +14,4 @@ DIR="${2:-$PWD/target/dem-parity-ensemble}"
 FIRST="${3:-1}"
 mkdir -p "$DIR"
 CALSIM_ENSEMBLE_BEDS="$K" CALSIM_ENSEMBLE_FIRST_SEED="$FIRST" CALSIM_TEST_KEEP="$DIR" \
-  RAYON_NUM_THREADS=1 nice -n 5 cargo test --test dem_parity multisphere_ensemble -- --ignored --nocapture 2>&1 |
-  grep -vE "^(running|test .* (ignored|filtered)|   Compiling|    Finished|     Running)" || true
+  RAYON_NUM_THREADS=1 exec nice -n 5 cargo test --test dem_parity multisphere_ensemble -- --ignored --nocapture
