@@ -1193,6 +1193,7 @@ fn multisphere_ensemble() {
         assert_eq!(lp.seed, seed);
         let root = base.join(format!("seed_{seed}"));
         std::fs::create_dir_all(&root).unwrap();
+        let cached = root.join("liggghts.json").exists() && root.join("native.json").exists();
         let t0 = std::time::Instant::now();
         let lig = ellipsoid_liggghts_run(&lp, &root);
         let t_lig = t0.elapsed().as_secs_f64();
@@ -1218,7 +1219,7 @@ fn multisphere_ensemble() {
             "seed {seed}: LIGGGHTS {} steps ({t_lig:.0} s), native ({:.0} s){}",
             lig.steps,
             t1.elapsed().as_secs_f64(),
-            if t_lig < 1.0 { " [cached]" } else { "" }
+            if cached { " [cached]" } else { "" }
         );
         let (rl, rn) = (ensemble_rows(&lig.packings, vb), ensemble_rows(&nat, vb));
         assert_eq!(rl.len(), 4, "seed {seed}: LIGGGHTS degrees");
