@@ -33,7 +33,8 @@ fn parity(name: &str, p: &LiggghtsParams, kadh_ratio: f64) -> Option<(f64, usize
     };
     deck::write_golden(p, &g, dir.path()).unwrap();
     let cmd = ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt"))
-        .args(["-in", "in.golden"]);
+        .args(["-in", "in.golden"])
+        .envs(tools::liggghts_env());
     runner::run(&cmd, &mut |_| {}).unwrap();
     let frames = read_dump(&dir.path().join("golden.dump")).unwrap();
 
@@ -1449,8 +1450,9 @@ fn two_sphere_body_run(
         iyy = rho * i[1],
     );
     std::fs::write(dir.path().join("in.deck"), deck).unwrap();
-    let cmd =
-        ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt")).args(["-in", "in.deck"]);
+    let cmd = ExternalCommand::new(exe, dir.path(), dir.path().join("log.txt"))
+        .args(["-in", "in.deck"])
+        .envs(tools::liggghts_env());
     runner::run(&cmd, &mut |_| {}).unwrap();
     let read = |f: &str| ghost_rows(&read_dump(&dir.path().join(f)).unwrap().pop().unwrap());
     (read("start.dump"), read("end.dump"))
