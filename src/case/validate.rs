@@ -467,7 +467,7 @@ pub fn validate(case: &Case) -> Vec<Finding> {
                 "dem.timestep_s",
                 fmt_num(d.timestep_s),
                 format!(
-                    "above {:.1} % of the Rayleigh time ({} s) of the smallest particle: measured EEPA runs are unstable there; use ≤ {} s or 0 (automatic)",
+                    "above {:.1} % of the Rayleigh time ({} s) of the smallest particle: LIGGGHTS `edinburgh` runs (and native ones with `liggghts_compat`) were measured unstable there; use ≤ {} s, or 0 for each engine's automatic step",
                     RAYLEIGH_FRACTION * 100.0,
                     fmt_num(tr),
                     fmt_num(RAYLEIGH_FRACTION * tr)
