@@ -388,12 +388,12 @@ impl Multigrid {
             b32.par_iter_mut()
                 .zip(r.par_iter())
                 .for_each(|(b, r)| *b = *r as f32);
-            self.cycle(0, b32, x32, levels32);
+            self.cycle(0, b32, x32, true, levels32);
             z.par_iter_mut()
                 .zip(x32.par_iter())
                 .for_each(|(z, x)| *z = *x as f64);
         } else {
-            self.cycle(0, r, z, &mut scratch.levels);
+            self.cycle(0, r, z, true, &mut scratch.levels);
         }
     }
 
@@ -465,7 +465,23 @@ impl Multigrid {
         }
     }
 
-    fn cycle<T: Real>(&self, l: usize, b: &[T], x: &mut [T], scratch: &mut [LevelScratch<T>]) {
+    /// One cycle on level `l` for `A_l x = b`, from x = 0 (`from_zero`) or from the given x.
+    ///
+    /// The textbook W-cycle: the residual is restricted once and the coarse level runs
+    /// `cycle_index` cycles on it, each starting from the last, then one prolongation. With
+    /// Galerkin coarse operators (A_c = Pᵀ A P, [`coarsen`]) that is the same linear operator
+    /// as restricting the updated fine residual before each coarse cycle — R(b − A(x + P e))
+    /// = R(b − A x) − A_c e — at one fine residual, restriction and prolongation per visit
+    /// instead of `cycle_index` of each. The coarsest level is solved exactly, so it is
+    /// solved once.
+    fn cycle<T: Real>(
+        &self,
+        l: usize,
+        b: &[T],
+        x: &mut [T],
+        from_zero: bool,
+        scratch: &mut [LevelScratch<T>],
+    ) {
         let op = &self.levels[l].op;
         if l + 1 == self.levels.len() {
             self.coarse.solve(op, b, x);
@@ -477,13 +493,18 @@ impl Multigrid {
             .expect("scratch sized for the depth");
         let LevelScratch { t, rc, xc } = here;
         // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
-        self.smooth(op, p.smoothing_sweeps, true, b, x, t);
+        self.smooth(op, p.smoothing_sweeps, from_zero, b, x, t);
         let cop = &self.levels[l + 1].op;
-        for _ in 0..p.cycle_index.max(1) {
-            residual_restrict(op, cop, x, b, rc);
-            self.cycle(l + 1, rc, xc, below);
-            prolong_add(op, cop, p.coarse_scale, xc, x);
+        residual_restrict(op, cop, x, b, rc);
+        let coarse_cycles = if l + 2 == self.levels.len() {
+            1
+        } else {
+            p.cycle_index.max(1)
+        };
+        for c in 0..coarse_cycles {
+            self.cycle(l + 1, rc, xc, c == 0, below);
         }
+        prolong_add(op, cop, p.coarse_scale, xc, x);
         self.smooth(op, p.smoothing_sweeps, false, b, x, t);
     }
 }
