@@ -513,6 +513,69 @@ impl Multigrid {
 mod tests {
     use super::*;
 
+    /// CG on `s x = b` preconditioned by `mg`, to a relative residual of 1e-8 (200 at most).
+    fn cg_to_1e8(s: &Stencil, mg: &Multigrid, b: &[f64]) -> crate::flow::linalg::KrylovInfo {
+        let mut x = vec![0.0; b.len()];
+        crate::flow::linalg::pcg(
+            |x, y| s.apply(x, y),
+            |r, z| mg.precondition(r, z),
+            b,
+            &mut x,
+            200,
+            |_, _, r| {
+                if r < 1e-8 {
+                    crate::flow::linalg::Control::Stop
+                } else {
+                    crate::flow::linalg::Control::Continue
+                }
+            },
+        )
+    }
+
+    /// The cycle as it was before the textbook W-cycle: per visit the fine residual is
+    /// restricted, corrected from a coarse cycle started at zero, `cycle_index` times.
+    fn two_correction_cycle(mg: &Multigrid, l: usize, b: &[f64], x: &mut [f64]) {
+        let op = &mg.levels[l].op;
+        if l + 1 == mg.levels.len() {
+            mg.coarse.solve(op, b, x);
+            return;
+        }
+        let p = &mg.params;
+        let cop = &mg.levels[l + 1].op;
+        let mut t = vec![0.0; op.len()];
+        mg.smooth(op, p.smoothing_sweeps, true, b, x, &mut t);
+        for _ in 0..p.cycle_index.max(1) {
+            let (mut rc, mut xc) = (vec![0.0; cop.len()], vec![0.0; cop.len()]);
+            residual_restrict(op, cop, x, b, &mut rc);
+            two_correction_cycle(mg, l + 1, &rc, &mut xc);
+            prolong_add(op, cop, p.coarse_scale, &xc, x);
+        }
+        mg.smooth(op, p.smoothing_sweeps, false, b, x, &mut t);
+    }
+
+    /// With Galerkin coarse operators (exact here: integer weights) the textbook W-cycle
+    /// (restrict once, the coarse level cycles twice from its last iterate) is the same
+    /// operator as restricting the updated fine residual before each coarse correction.
+    #[test]
+    fn textbook_w_cycle_equals_restricting_the_updated_residual() {
+        let s = laplacian(24);
+        let mg = Multigrid::new(s.clone(), &MultigridParams::default());
+        assert!(mg.depth() >= 3 && mg.params.cycle_index == 2);
+        let n = s.len();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let (mut z, mut z_ref) = (vec![0.0; n], vec![0.0; n]);
+        mg.precondition(&b, &mut z);
+        two_correction_cycle(&mg, 0, &b, &mut z_ref);
+        let norm = z_ref.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let diff = z
+            .iter()
+            .zip(&z_ref)
+            .map(|(a, c)| (a - c) * (a - c))
+            .sum::<f64>()
+            .sqrt();
+        assert!(norm > 0.0 && diff < 1e-12 * norm, "{diff} vs {norm}");
+    }
+
     /// Dirichlet Laplacian (wall at half spacing on x ends), periodic y, z.
     fn laplacian(n: usize) -> Stencil {
         let mut s = Stencil::identity([n, n, n], [false, true, true]);
@@ -595,21 +658,7 @@ mod tests {
             .sqrt();
         assert!(diff > 0.0 && diff < 1e-6 * norm, "{diff} vs {norm}");
         let iterations = |mg: &Multigrid| {
-            let mut x = vec![0.0; n];
-            let info = crate::flow::linalg::pcg(
-                |x, y| s.apply(x, y),
-                |r, z| mg.precondition(r, z),
-                &b,
-                &mut x,
-                200,
-                |_, _, r| {
-                    if r < 1e-8 {
-                        crate::flow::linalg::Control::Stop
-                    } else {
-                        crate::flow::linalg::Control::Continue
-                    }
-                },
-            );
+            let info = cg_to_1e8(&s, mg, &b);
             assert!(info.stopped, "{info:?}");
             info.iterations
         };
@@ -646,21 +695,7 @@ mod tests {
         let mg = Multigrid::new(s.clone(), &MultigridParams::default());
         assert!(mg.depth() >= 3);
         let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
-        let mut x = vec![0.0; n];
-        let info = crate::flow::linalg::pcg(
-            |x, y| s.apply(x, y),
-            |r, z| mg.precondition(r, z),
-            &b,
-            &mut x,
-            200,
-            |_, _, r| {
-                if r < 1e-8 {
-                    crate::flow::linalg::Control::Stop
-                } else {
-                    crate::flow::linalg::Control::Continue
-                }
-            },
-        );
+        let info = cg_to_1e8(&s, &mg, &b);
         assert!(info.stopped && info.iterations < 40, "{info:?}");
     }
 }
