@@ -513,6 +513,18 @@ impl Multigrid {
 mod tests {
     use super::*;
 
+    /// (‖a − reference‖₂, ‖reference‖₂).
+    fn difference_and_norm(a: &[f64], reference: &[f64]) -> (f64, f64) {
+        let norm = reference.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let diff = a
+            .iter()
+            .zip(reference)
+            .map(|(x, r)| (x - r) * (x - r))
+            .sum::<f64>()
+            .sqrt();
+        (diff, norm)
+    }
+
     /// CG on `s x = b` preconditioned by `mg`, to a relative residual of 1e-8 (200 at most).
     fn cg_to_1e8(s: &Stencil, mg: &Multigrid, b: &[f64]) -> crate::flow::linalg::KrylovInfo {
         let mut x = vec![0.0; b.len()];
@@ -566,13 +578,7 @@ mod tests {
         let (mut z, mut z_ref) = (vec![0.0; n], vec![0.0; n]);
         mg.precondition(&b, &mut z);
         two_correction_cycle(&mg, 0, &b, &mut z_ref);
-        let norm = z_ref.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let diff = z
-            .iter()
-            .zip(&z_ref)
-            .map(|(a, c)| (a - c) * (a - c))
-            .sum::<f64>()
-            .sqrt();
+        let (diff, norm) = difference_and_norm(&z, &z_ref);
         assert!(norm > 0.0 && diff < 1e-12 * norm, "{diff} vs {norm}");
     }
 
@@ -649,13 +655,7 @@ mod tests {
         let (mut z64, mut z32) = (vec![0.0; n], vec![0.0; n]);
         m64.precondition(&b, &mut z64);
         m32.precondition(&b, &mut z32);
-        let norm = z64.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let diff = z64
-            .iter()
-            .zip(&z32)
-            .map(|(a, c)| (a - c) * (a - c))
-            .sum::<f64>()
-            .sqrt();
+        let (diff, norm) = difference_and_norm(&z32, &z64);
         assert!(diff > 0.0 && diff < 1e-6 * norm, "{diff} vs {norm}");
         let iterations = |mg: &Multigrid| {
             let info = cg_to_1e8(&s, mg, &b);
