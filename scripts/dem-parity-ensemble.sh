@@ -7,6 +7,8 @@
 # at nice 5. Beds already run are reused from the cache directory.
 # Usage: scripts/dem-parity-ensemble.sh [K [CACHE_DIR [FIRST_SEED]]]
 #   e.g. scripts/dem-parity-ensemble.sh 8 /tmp/calsim-ensemble
+# FRESH=1 in the environment: LIGGGHTS drops its settling contact histories before
+# calendering, as the native engine starts fresh (give it its own CACHE_DIR).
 set -e
 cd "$(dirname "$0")/.."
 K="${1:-8}"
@@ -14,4 +16,5 @@ DIR="${2:-$PWD/target/dem-parity-ensemble}"
 FIRST="${3:-1}"
 mkdir -p "$DIR"
 CALSIM_ENSEMBLE_BEDS="$K" CALSIM_ENSEMBLE_FIRST_SEED="$FIRST" CALSIM_TEST_KEEP="$DIR" \
+  CALSIM_ENSEMBLE_FRESH="${FRESH:-0}" \
   RAYON_NUM_THREADS=1 exec nice -n 5 cargo test --test dem_parity multisphere_ensemble -- --ignored --nocapture

@@ -1145,7 +1145,10 @@ fn ensemble_rows(pks: &[calsim::model::Packing], body_volume_m3: f64) -> Vec<[f6
 /// (its base run; on one rayon thread, result independent of the thread count). With
 /// `CALSIM_TEST_KEEP=DIR` both engines' results of a bed are kept in
 /// `DIR/multisphere_ensemble/seed_S/` (`liggghts.json`, `native.json`) and reused (delete
-/// them after changing either engine).
+/// them after changing either engine). `CALSIM_ENSEMBLE_FRESH=1` has LIGGGHTS drop its
+/// settling contact histories before calendering
+/// (`LiggghtsParams::drop_settling_contact_history`), so both engines calender the bed
+/// from fresh contacts (use its own cache directory).
 ///
 /// A single 55-clump bed cannot decide the 30 % criteria (its ±1 ulp self-spread is
 /// about the tolerance), but the chaos is independent from bed to bed, so the mean of
@@ -1178,6 +1181,9 @@ fn multisphere_ensemble() {
     };
     let beds = env("CALSIM_ENSEMBLE_BEDS", 8);
     let first = env("CALSIM_ENSEMBLE_FIRST_SEED", 1);
+    // CALSIM_ENSEMBLE_FRESH=1: LIGGGHTS drops its settling contact histories before
+    // calendering, as the native engine (which starts the handed-over bed fresh).
+    let fresh = env("CALSIM_ENSEMBLE_FRESH", 0) == 1;
     assert!(beds >= 2, "CALSIM_ENSEMBLE_BEDS: at least 2 beds");
     let tmp = tempfile::tempdir().unwrap();
     let base = std::env::var_os("CALSIM_TEST_KEEP")
@@ -1190,7 +1196,8 @@ fn multisphere_ensemble() {
     let t_all = std::time::Instant::now();
     for seed in first..first + beds {
         let case = ellipsoid_case(Some(seed));
-        let lp = ellipsoid_liggghts(&case);
+        let mut lp = ellipsoid_liggghts(&case);
+        lp.drop_settling_contact_history = fresh;
         assert_eq!(lp.seed, seed);
         let root = base.join(format!("seed_{seed}"));
         std::fs::create_dir_all(&root).unwrap();

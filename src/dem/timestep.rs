@@ -18,15 +18,18 @@ use super::params::DemParams;
 ///
 /// Why: the Rayleigh step of the smallest sub-sphere stands for one sphere's contact, but a
 /// clump's body collects the contacts of all its sub-spheres (a clump lying on the plate or
-/// on a neighbour touches with several at once), and a contact at a tip acts on the body's
-/// rotation through a long lever, so the effective mass per contact is smaller than the
-/// sphere's the rule assumes. Measured with `calsim run --stop-after dem` (seed contacts,
-/// bonds on, default speed; scripts/dem-presets.sh, docs/dem.md): at the sphere rule
-/// `ellipsoid-12um` (8.47e-10 s) and `ellipsoid-10um` (7.06e-10 s) never reached the
-/// settling criterion and blew up after 3.0e-4 and 3.3e-4 s of settling; `ellipsoid-12um` at
-/// 0.75 of the rule also blew up (2.9e-4 s), at 0.5 it settled in 1.3e-4 s and reached 30 %
-/// with every body. 0.4 keeps a margin below the stable 0.5. An empirical margin, like
-/// LIGGGHTS' (`engine::liggghts::params::clump_timestep`), not a derived bound.
+/// on a neighbour touches with several at once). The other suspect, the lever of a tip
+/// contact making the body act lighter than a sphere, is ruled out: the lightest contact on
+/// the seed's ellipsoid sees 2.4 end-sphere masses ([`clump_min_effective_mass_ratio`]), so a
+/// single contact allows a larger step than the rule, not a smaller one. Measured with
+/// `calsim run --stop-after dem` (seed contacts, bonds on, default speed;
+/// scripts/dem-presets.sh, docs/dem.md): at the sphere rule `ellipsoid-12um` (8.47e-10 s)
+/// and `ellipsoid-10um` (7.06e-10 s) never reached the settling criterion and blew up after
+/// 3.0e-4 and 3.3e-4 s of settling — a slow heating, not the immediate divergence of a
+/// single over-stiff contact; `ellipsoid-12um` at 0.75 of the rule also blew up (2.9e-4 s),
+/// at 0.5 it settled in 1.3e-4 s and reached 30 % with every body. 0.4 keeps a margin below
+/// the stable 0.5. An empirical margin, like LIGGGHTS'
+/// (`engine::liggghts::params::clump_timestep`), not a derived bound.
 pub const CLUMP_STEP_FACTOR: f64 = 0.4;
 
 /// Rayleigh critical time step of a sphere of radius `r`.
@@ -70,4 +73,49 @@ pub fn choose(params: &DemParams, r_min: f64, m_min: f64, clumps: bool) -> f64 {
         dt *= CLUMP_STEP_FACTOR;
     }
     dt
+}
+
+/// The smallest effective mass a contact on a rigid clump sees, over its sub-spheres and
+/// every contact normal, divided by the mass of its smallest sub-sphere (the mass the
+/// sphere rule's Rayleigh step stands for); `density` cancels and is not needed.
+///
+/// A normal force along n at the point p of the body (centre of mass at the origin)
+/// accelerates that point along n as a mass m_eff with 1/m_eff = 1/M + (p×n)ᵀ I⁻¹ (p×n)
+/// (rigid-body impulse response). For a sub-sphere at x_s on the long axis and a contact
+/// point p = x_s e_x + r_s n, p×n = x_s (e_x×n) has no axial component, so with the
+/// transverse moment I_t the lever term is x_s² (1 − n_x²) / I_t, largest for a normal
+/// across the axis at the end sphere: m_eff,min = 1 / (1/M + x_max²/I_t).
+pub fn clump_min_effective_mass_ratio(layout: &crate::model::ClumpLayout) -> f64 {
+    let m_body = layout.clump_volume_m3;
+    let i_t = layout.inertia_per_density_m5[1];
+    let x_max = layout
+        .spheres
+        .iter()
+        .map(|s| s.offset_m[0].abs())
+        .fold(0.0, f64::max);
+    let m_eff = 1.0 / (1.0 / m_body + x_max * x_max / i_t);
+    let r = layout.min_radius_m();
+    m_eff / (4.0 / 3.0 * std::f64::consts::PI * r * r * r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ClumpLayout;
+
+    /// The lever of a tip contact does not make a clump lighter than the sphere rule
+    /// assumes: for the seed's 9-sphere ellipsoids (aspect 1.5, any size: the ratio is
+    /// scale-free) the lightest contact sees more than twice the end sphere's mass.
+    #[test]
+    fn a_tip_contact_sees_more_than_the_end_spheres_mass() {
+        for d in [6e-6, 12e-6] {
+            let l = ClumpLayout::ellipsoid(d, 1.5, 9).unwrap();
+            let ratio = clump_min_effective_mass_ratio(&l);
+            eprintln!("d {d}: m_eff,min / m_end = {ratio}");
+            assert!(ratio > 2.0, "{ratio}");
+        }
+        // A one-sphere "clump" has no lever: m_eff = its mass.
+        let s = ClumpLayout::ellipsoid(10e-6, 1.0, 1).unwrap();
+        assert!((clump_min_effective_mass_ratio(&s) - 1.0).abs() < 1e-6);
+    }
 }

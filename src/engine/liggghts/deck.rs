@@ -199,6 +199,7 @@ fn calender_in(p: &LiggghtsParams, t: &tera::Tera) -> Result<String> {
     let last = p.degrees_pct.last().copied().unwrap_or(0.0) / 100.0;
     c.insert("last_frac", &num(last));
     c.insert("degrees", &degrees);
+    c.insert("drop_history", &p.drop_settling_contact_history);
     render(t, "calender", &c)
 }
 
@@ -533,6 +534,24 @@ mod tests {
             mat.contains("limitForce on tangential_damping off\n"),
             "{mat}"
         );
+    }
+
+    #[test]
+    fn dropping_the_settling_history_reissues_the_pair_style_before_calendering() {
+        let d = tempfile::tempdir().unwrap();
+        let mut p = LiggghtsParams::defaults();
+        write_case(&p, d.path()).unwrap();
+        let kept = std::fs::read_to_string(d.path().join("in.calender")).unwrap();
+        assert!(!kept.contains("pair_style"), "{kept}");
+        p.drop_settling_contact_history = true;
+        write_case(&p, d.path()).unwrap();
+        let cal = std::fs::read_to_string(d.path().join("in.calender")).unwrap();
+        let pair = format!(
+            "pair_style gran model edinburgh tangential history rolling_friction cdt {}\npair_coeff * *\n",
+            switches(&p)
+        );
+        let (at, wall) = (cal.find(&pair), cal.find("fix wall all wall/gran"));
+        assert!(at.is_some() && at < wall, "{cal}");
     }
 
     #[test]

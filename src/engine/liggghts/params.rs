@@ -141,6 +141,13 @@ pub struct LiggghtsParams {
     /// LIGGGHTS' tangential damping uses the normal k1 (not eq. 9's k_t) and made
     /// beds explode at dt = 1e-10 s (measured); off by default (a documented departure).
     pub tangential_damping: bool,
+    /// Re-issue `pair_style` before calendering, which drops the particle–particle
+    /// contact histories (tangential springs, EEPA plastic overlaps) built while
+    /// settling. The native engine's `calender_from` starts a handed-over bed with
+    /// fresh contacts, so parity studies set this to compare like with like
+    /// (`tests/dem_parity.rs::multisphere_ensemble`). Off by default: a LIGGGHTS run
+    /// keeps its own history.
+    pub drop_settling_contact_history: bool,
     /// Kill LIGGGHTS after this long (None: no limit).
     pub timeout_s: Option<f64>,
 }
@@ -423,6 +430,7 @@ impl LiggghtsParams {
             history_every: 2000,
             xy_offset_m: 1e-4,
             tangential_damping: false,
+            drop_settling_contact_history: false,
             timeout_s: None,
         }
     }
