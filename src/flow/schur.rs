@@ -17,9 +17,15 @@
 //! Darcy-like scaling in pores, because the wall terms of A enter through `Gᵀ A G`. P is the
 //! cell-centred pressure Laplacian on the fluid cells with zero flux through closed faces (an
 //! integer-weight [`Stencil`]); P⁻¹ is one cycle of the aggregation multigrid of
-//! [`super::multigrid`] (a fixed symmetric positive-definite operator), so the whole
-//! approximation `M (Gᵀ A G) M` is symmetric positive semi-definite. Its null space is the
-//! constant pressure per connected pore cluster, which is also the null space of the saddle
+//! [`super::multigrid`] (a fixed symmetric operator), so the whole
+//! approximation `M (Gᵀ A G) M` is symmetric positive semi-definite — for *any* symmetric M,
+//! definite or not (`xᵀ M C M x = (Mx)ᵀ C (Mx) ≥ 0` for C = GᵀAG positive semi-definite). So the
+//! Poisson cycle may use Braess' over-correction of its coarse corrections
+//! ([`super::MultigridParams::coarse_scale`], 1.3 by default), which could make the cycle itself
+//! indefinite, without ever making the MINRES preconditioner indefinite; the velocity cycles,
+//! which enter the preconditioner directly, keep the plain correction.
+//!
+//! The null space of `Gᵀ A G` is the constant pressure per connected pore cluster, which is also the null space of the saddle
 //! system; a small multiple of the identity ([`BfbtParams::identity_shift`]) is added to make
 //! the preconditioner definite, as MINRES needs.
 //!
@@ -411,5 +417,88 @@ mod tests {
             .map(|(x, y)| (x - (y - zmean)).abs())
             .fold(0.0, f64::max);
         assert!(err < 1e-3, "max |BFBt r − r| = {err}");
+    }
+
+    /// The BFBt block is `M C M + αI` with one symmetric Poisson cycle M on both sides, so it
+    /// stays symmetric positive definite with any over-correction of that cycle (the default
+    /// 1.3 and a strong 1.9): rᵀ z > 0 and xᵀ(B y) = yᵀ(B x) on random vectors.
+    #[test]
+    fn bfbt_stays_symmetric_positive_definite_with_over_correction() {
+        // An open periodic box with a solid slab across x, so P has walls.
+        let n = [8, 8, 8];
+        let periodic = [true; 3];
+        let fluid = |i: usize, _j: usize, k: usize| !(i == 3 && k < 6);
+        let mut ops = Vec::new();
+        for a in 0..3 {
+            let mut s = Stencil::identity(n, periodic);
+            for k in 0..n[2] {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        // Face between cell (i, j, k) and its +a neighbour.
+                        let mut q = [i, j, k];
+                        q[a] = (q[a] + 1) % n[a];
+                        if fluid(i, j, k) && fluid(q[0], q[1], q[2]) {
+                            let c = s.index(i, j, k);
+                            s.active[c] = true;
+                            s.diag[c] = 6.0;
+                        }
+                    }
+                }
+            }
+            // Unit couplings between open faces: diag 6 ≥ Σ w, strictly below it at the
+            // slab, so A is positive definite (a MAC operator with no-slip walls is too).
+            for k in 0..n[2] {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let c = s.index(i, j, k);
+                        for b in 0..3 {
+                            let mut q = [i, j, k];
+                            q[b] = (q[b] + 1) % n[b];
+                            let d = s.index(q[0], q[1], q[2]);
+                            if s.active[c] && s.active[d] {
+                                s.w[b][c] = 1.0;
+                            }
+                        }
+                    }
+                }
+            }
+            ops.push(s);
+        }
+        let vel = [&ops[0], &ops[1], &ops[2]];
+        let cells: usize = n.iter().product();
+        let mut seed = 11u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        for scale in [1.3, 1.9] {
+            let params = BfbtParams {
+                multigrid: crate::flow::MultigridParams {
+                    smoothing_sweeps: 3,
+                    coarse_scale: scale,
+                    coarsest_nodes: 8,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let b = Bfbt::new(n, periodic, vel, &params);
+            assert!(b.depth() >= 3, "a real hierarchy");
+            for _ in 0..8 {
+                let x: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+                let y: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+                let (mut bx, mut by) = (vec![0.0; cells], vec![0.0; cells]);
+                b.apply(vel, &x, &mut bx);
+                b.apply(vel, &y, &mut by);
+                let (xbx, xby, ybx) = (dot(&x, &bx), dot(&x, &by), dot(&y, &bx));
+                assert!(xbx > 0.0, "scale {scale}: xᵀBx = {xbx}");
+                assert!(
+                    (xby - ybx).abs() <= 1e-10 * xbx.abs().max(1.0),
+                    "scale {scale}: {xby} vs {ybx}"
+                );
+            }
+        }
     }
 }
