@@ -118,15 +118,15 @@ impl Default for BfbtParams {
             // Three sweeps: on the 48³ random packing 60 MINRES iterations against 75 with two
             // and 110 with one; the scaled variant and α = 1e-3…1e-1 changed nothing there
             // (docs/performance.md).
-            // Braess over-correction 1.3 of every coarse correction: on the random packings
-            // 20 % fewer MINRES iterations at 48³–128³ (80 → 65 at 128³; 1.2–1.4 equal, 1.7
-            // 75, 2.0 90; docs/performance.md). Safe for MINRES whatever it does to the
-            // cycle's definiteness: the BFBt block M·GᵀAG·M + αI is positive definite for any
-            // symmetric cycle M (see `super::schur`).
+            // Braess over-correction 1.2 of every coarse correction: on the random packings
+            // 8–20 % fewer MINRES iterations at 48³–128³ (80 → 65 at 128³) and the same 90 at
+            // 256³, where 1.3 took 95 (docs/performance.md). Safe for MINRES whatever it does
+            // to the cycle's definiteness: the BFBt block M·GᵀAG·M + αI is positive definite
+            // for any symmetric cycle M (see `super::schur`).
             multigrid: MultigridParams {
                 smoothing_sweeps: 3,
                 f32_work: true,
-                coarse_scale: 1.3,
+                coarse_scale: 1.2,
                 ..MultigridParams::default()
             },
         }

@@ -21,7 +21,7 @@
 //! approximation `M (Gᵀ A G) M` is symmetric positive semi-definite — for *any* symmetric M,
 //! definite or not (`xᵀ M C M x = (Mx)ᵀ C (Mx) ≥ 0` for C = GᵀAG positive semi-definite). So the
 //! Poisson cycle may use Braess' over-correction of its coarse corrections
-//! ([`super::MultigridParams::coarse_scale`], 1.3 by default), which could make the cycle itself
+//! ([`super::MultigridParams::coarse_scale`], 1.2 by default), which could make the cycle itself
 //! indefinite, without ever making the MINRES preconditioner indefinite; the velocity cycles,
 //! which enter the preconditioner directly, keep the plain correction.
 //!
@@ -421,7 +421,7 @@ mod tests {
 
     /// The BFBt block is `M C M + αI` with one symmetric Poisson cycle M on both sides, so it
     /// stays symmetric positive definite with any over-correction of that cycle (the default
-    /// 1.3 and a strong 1.9): rᵀ z > 0 and xᵀ(B y) = yᵀ(B x) on random vectors.
+    /// 1.2 and a strong 1.9): rᵀ z > 0 and xᵀ(B y) = yᵀ(B x) on random vectors.
     #[test]
     fn bfbt_stays_symmetric_positive_definite_with_over_correction() {
         // An open periodic box with a solid slab across x, so P has walls.
@@ -474,7 +474,7 @@ mod tests {
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        for scale in [1.3, 1.9] {
+        for scale in [1.2, 1.9] {
             let params = BfbtParams {
                 multigrid: crate::flow::MultigridParams {
                     smoothing_sweeps: 3,

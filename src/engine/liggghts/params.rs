@@ -146,7 +146,8 @@ pub struct LiggghtsParams {
     /// settling. The native engine's `calender_from` starts a handed-over bed with
     /// fresh contacts, so parity studies set this to compare like with like
     /// (`tests/dem_parity.rs::multisphere_ensemble`). Off by default: a LIGGGHTS run
-    /// keeps its own history.
+    /// keeps its own history (and parameters written before this field read as off).
+    #[serde(default)]
     pub drop_settling_contact_history: bool,
     /// Kill LIGGGHTS after this long (None: no limit).
     pub timeout_s: Option<f64>,
