@@ -335,6 +335,16 @@ impl Bfbt {
 mod tests {
     use super::*;
 
+    /// A reproducible stream of numbers uniform in [−0.5, 0.5) (64-bit LCG, top 53 bits).
+    fn uniform_in_half(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
     /// Fully open periodic box: G p and Gᵀ u are adjoint, P = Gᵀ G, and BFBt is the identity
     /// on mean-free pressures (the MAC Schur complement of open periodic space is I).
     #[test]
@@ -364,13 +374,7 @@ mod tests {
             n,
             comp_shape: [n; 3],
         };
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = uniform_in_half(7);
         let p: Vec<f64> = (0..cells).map(|_| rnd()).collect();
         let u: Vec<f64> = (0..cells).map(|_| rnd()).collect();
         for (a, op) in ops.iter().enumerate() {
@@ -466,13 +470,7 @@ mod tests {
         }
         let vel = [&ops[0], &ops[1], &ops[2]];
         let cells: usize = n.iter().product();
-        let mut seed = 11u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rnd = uniform_in_half(11);
         let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
         for scale in [1.2, 1.9] {
             let params = BfbtParams {
