@@ -17,17 +17,17 @@
 //! Darcy-like scaling in pores, because the wall terms of A enter through `Gᵀ A G`. P is the
 //! cell-centred pressure Laplacian on the fluid cells with zero flux through closed faces (an
 //! integer-weight [`Stencil`]); P⁻¹ is one cycle of the aggregation multigrid of
-//! [`super::multigrid`] (a fixed symmetric operator), so the whole
-//! approximation `M (Gᵀ A G) M` is symmetric positive semi-definite — for *any* symmetric M,
-//! definite or not (`xᵀ M C M x = (Mx)ᵀ C (Mx) ≥ 0` for C = GᵀAG positive semi-definite). So the
-//! Poisson cycle may use Braess' over-correction of its coarse corrections
+//! [`super::multigrid`] (a fixed symmetric operator), so the whole approximation `M (Gᵀ A G) M` is
+//! symmetric positive semi-definite — for *any* symmetric M, definite or not
+//! (`xᵀ M C M x = (Mx)ᵀ C (Mx) ≥ 0` for C = GᵀAG positive semi-definite). So the Poisson cycle may
+//! use Braess' over-correction of its coarse corrections
 //! ([`super::MultigridParams::coarse_scale`], 1.2 by default), which could make the cycle itself
 //! indefinite, without ever making the MINRES preconditioner indefinite; the velocity cycles,
 //! which enter the preconditioner directly, keep the plain correction.
 //!
-//! The null space of `Gᵀ A G` is the constant pressure per connected pore cluster, which is also the null space of the saddle
-//! system; a small multiple of the identity ([`BfbtParams::identity_shift`]) is added to make
-//! the preconditioner definite, as MINRES needs.
+//! The null space of `Gᵀ A G` is the constant pressure per connected pore cluster, which is also
+//! the null space of the saddle system; a small multiple of the identity
+//! ([`BfbtParams::identity_shift`]) is added to make the preconditioner definite, as MINRES needs.
 //!
 //! The pure-Neumann P is singular (constants per cluster); its diagonal is shifted by
 //! [`POISSON_SHIFT`] (2⁻¹⁶, exact in `f32` next to the integer weights, far below the smallest
@@ -435,12 +435,11 @@ mod tests {
         let mut ops = Vec::new();
         for a in 0..3 {
             let mut s = Stencil::identity(n, periodic);
+            // Face between cell (i, j, k) and its +a neighbour (every axis is periodic).
             for k in 0..n[2] {
                 for j in 0..n[1] {
                     for i in 0..n[0] {
-                        // Face between cell (i, j, k) and its +a neighbour.
-                        let mut q = [i, j, k];
-                        q[a] = (q[a] + 1) % n[a];
+                        let q = s.neighbour([i, j, k], a, true).expect("periodic");
                         if fluid(i, j, k) && fluid(q[0], q[1], q[2]) {
                             let c = s.index(i, j, k);
                             s.active[c] = true;
@@ -456,11 +455,9 @@ mod tests {
                     for i in 0..n[0] {
                         let c = s.index(i, j, k);
                         for b in 0..3 {
-                            let mut q = [i, j, k];
-                            q[b] = (q[b] + 1) % n[b];
-                            let d = s.index(q[0], q[1], q[2]);
-                            if s.active[c] && s.active[d] {
-                                s.w[b][c] = 1.0;
+                            let q = s.neighbour([i, j, k], b, true).expect("periodic");
+                            if s.active[c] && s.active[s.index(q[0], q[1], q[2])] {
+                                s.couple(b, c, 1.0);
                             }
                         }
                     }
@@ -471,7 +468,7 @@ mod tests {
         let vel = [&ops[0], &ops[1], &ops[2]];
         let cells: usize = n.iter().product();
         let mut rnd = uniform_in_half(11);
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let dot = crate::flow::linalg::dot;
         for scale in [1.2, 1.9] {
             let params = BfbtParams {
                 multigrid: crate::flow::MultigridParams {
