@@ -14,6 +14,7 @@
 //! one plane has fewer than 2³² nodes. Gather and scatter run in parallel over planes and move
 //! each value once, so they are exact and independent of the thread count.
 
+use super::real::Real;
 use rayon::prelude::*;
 
 /// The kept nodes of one structured grid.
@@ -80,8 +81,8 @@ impl Packed {
         out
     }
 
-    /// `c[m] = full[node m]`.
-    pub fn gather(&self, full: &[f64], c: &mut [f64]) {
+    /// `c[m] = full[node m]` (widened exactly when `full` is `f32`).
+    pub fn gather<T: Real>(&self, full: &[T], c: &mut [f64]) {
         let plane = self.plane();
         self.planes_mut(c)
             .into_par_iter()
@@ -90,22 +91,24 @@ impl Packed {
             .for_each(|(k, (cp, fp))| {
                 let loc = &self.local[self.plane_start[k]..self.plane_start[k + 1]];
                 for (v, &l) in cp.iter_mut().zip(loc) {
-                    *v = fp[l as usize];
+                    *v = fp[l as usize].to_f64();
                 }
             });
     }
 
-    /// `full[node m] = c[m]`, every other entry of `full` set to zero.
-    pub fn scatter(&self, c: &[f64], full: &mut [f64]) {
+    /// `full[node m] = c[m]` (rounded to nearest when `full` is `f32`: the same values as
+    /// scattering into `f64` and rounding the whole grid), every other entry of `full` set
+    /// to zero.
+    pub fn scatter<T: Real>(&self, c: &[f64], full: &mut [T]) {
         let plane = self.plane();
         full[..self.full_len()]
             .par_chunks_mut(plane)
             .enumerate()
             .for_each(|(k, fp)| {
-                fp.iter_mut().for_each(|v| *v = 0.0);
+                fp.iter_mut().for_each(|v| *v = T::ZERO);
                 let range = self.plane_start[k]..self.plane_start[k + 1];
                 for (&v, &l) in c[range.clone()].iter().zip(&self.local[range]) {
-                    fp[l as usize] = v;
+                    fp[l as usize] = T::from_f64(v);
                 }
             });
     }
@@ -167,5 +170,23 @@ mod tests {
         let mut d = c.clone();
         p.map_into(&mut d, |i, v| v + i as f64);
         p.for_each(|m, i| assert_eq!(d[m], c[m] + i as f64));
+    }
+
+    #[test]
+    fn an_f32_scatter_rounds_like_a_rounded_f64_scatter_and_gather_widens_exactly() {
+        let shape = [4, 3, 5];
+        let n: usize = shape.iter().product();
+        let p = Packed::new(shape, |i| i % 4 != 1);
+        let c: Vec<f64> = (0..p.len()).map(|m| 0.1 + m as f64 / 3.0).collect();
+        let mut full64 = vec![7.0f64; n];
+        p.scatter(&c, &mut full64);
+        let mut full32 = vec![7.0f32; n];
+        p.scatter(&c, &mut full32);
+        for (a, b) in full64.iter().zip(&full32) {
+            assert_eq!((*a as f32).to_bits(), b.to_bits());
+        }
+        let mut back = vec![0.0f64; p.len()];
+        p.gather(&full32, &mut back);
+        p.for_each(|m, i| assert_eq!(back[m], full32[i] as f64));
     }
 }

@@ -16,6 +16,7 @@
 //! one application to the next and shared between hierarchies. The fine residual is never
 //! stored: it is computed row by row where it is restricted.
 
+use super::compact::Packed;
 use super::operators::{RowScratch, Stencil};
 use super::params::MultigridParams;
 use super::real::Real;
@@ -51,6 +52,24 @@ pub struct CycleScratch {
     /// The right-hand side and the result of an `f32` cycle.
     b32: Vec<f32>,
     x32: Vec<f32>,
+    /// Full-grid copies of compact vectors on the general (`f64` or repeated-cycle) path.
+    r64: Vec<f64>,
+    z64: Vec<f64>,
+}
+
+/// The right-hand side of a preconditioner application: a full-grid vector, or a compact
+/// one ([`Packed`]) of the fine operator's grid whose missing entries are zero.
+#[derive(Clone, Copy)]
+pub enum CycleInput<'a> {
+    Full(&'a [f64]),
+    Packed(&'a Packed, &'a [f64]),
+}
+
+/// Where the result of a preconditioner application goes: a full-grid vector, or the kept
+/// nodes of a compact one ([`Packed`]).
+pub enum CycleOutput<'a> {
+    Full(&'a mut [f64]),
+    Packed(&'a Packed, &'a mut [f64]),
 }
 
 #[derive(Debug, Default)]
@@ -359,6 +378,71 @@ impl Multigrid {
     /// `f64`): a fixed linear operator up to `f32` rounding (relative 6e-8), far below what
     /// a preconditioner needs, at half the memory traffic and twice the SIMD width.
     pub fn precondition_with(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
+        self.precondition_between(CycleInput::Full(r), CycleOutput::Full(z), scratch);
+    }
+
+    /// z = M⁻¹ r for vectors in any of the two layouts ([`CycleInput`], [`CycleOutput`]); the
+    /// same values bit for bit as scattering a compact `r` into a full grid, calling
+    /// [`Multigrid::precondition_with`] and gathering `z`. With `f32` work vectors and one
+    /// cycle a compact `r` is scattered straight into the cycle's right-hand side and a
+    /// compact `z` gathered straight from its solution: two full-grid `f64` passes fewer
+    /// each way.
+    pub fn precondition_between(
+        &self,
+        r: CycleInput<'_>,
+        z: CycleOutput<'_>,
+        scratch: &mut CycleScratch,
+    ) {
+        let len = self.fine().len();
+        if self.params.f32_work && self.params.cycles <= 1 {
+            Self::size_levels(&self.levels, &mut scratch.levels32);
+            let CycleScratch {
+                levels32, b32, x32, ..
+            } = scratch;
+            b32.resize(len, 0.0);
+            x32.resize(len, 0.0);
+            match r {
+                CycleInput::Full(r) => b32
+                    .par_iter_mut()
+                    .zip(r.par_iter())
+                    .for_each(|(b, r)| *b = *r as f32),
+                CycleInput::Packed(p, c) => p.scatter(c, b32),
+            }
+            self.cycle(0, b32, x32, true, levels32);
+            match z {
+                CycleOutput::Full(z) => z
+                    .par_iter_mut()
+                    .zip(x32.par_iter())
+                    .for_each(|(z, x)| *z = *x as f64),
+                CycleOutput::Packed(p, c) => p.gather(x32, c),
+            }
+            return;
+        }
+        // The general path works on full-grid f64 vectors.
+        let mut rf = std::mem::take(&mut scratch.r64);
+        let mut zf = std::mem::take(&mut scratch.z64);
+        let r_full: &[f64] = match r {
+            CycleInput::Full(r) => r,
+            CycleInput::Packed(p, c) => {
+                rf.resize(len, 0.0);
+                p.scatter(c, &mut rf);
+                &rf
+            }
+        };
+        match z {
+            CycleOutput::Full(z) => self.precondition_full(r_full, z, scratch),
+            CycleOutput::Packed(p, c) => {
+                zf.resize(len, 0.0);
+                self.precondition_full(r_full, &mut zf, scratch);
+                p.gather(&zf, c);
+            }
+        }
+        scratch.r64 = rf;
+        scratch.z64 = zf;
+    }
+
+    /// [`Multigrid::precondition_with`] on full-grid vectors, any precision and cycle count.
+    fn precondition_full(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
         if self.params.f32_work {
             Self::size_levels(&self.levels, &mut scratch.levels32);
             scratch.b32.resize(r.len(), 0.0);
@@ -633,6 +717,65 @@ mod tests {
             mg.precondition(&b, &mut z1);
             mg.precondition_with(&b, &mut z2, &mut scratch);
             assert_eq!(z1, z2, "sweeps {sweeps}");
+        }
+    }
+
+    /// A cycle on compact vectors (scattered into and gathered from the cycle's own work
+    /// vectors) equals scatter, full-grid cycle, gather bit for bit, in both precisions and
+    /// with repeated cycles (the general path).
+    #[test]
+    fn compact_vectors_give_the_full_grid_cycle_bit_for_bit() {
+        let mut s = laplacian(12);
+        // Deactivate a slab of nodes, as the closed faces of a packing are.
+        for c in 0..s.len() {
+            if (c / 12) % 12 == 5 {
+                s.active[c] = false;
+                s.diag[c] = 1.0;
+                for w in s.w.iter_mut() {
+                    w[c] = 0.0;
+                }
+            }
+            for a in 0..3 {
+                if let Some(q) = s.neighbour([c % 12, (c / 12) % 12, c / 144], a, true) {
+                    if !s.active[s.index(q[0], q[1], q[2])] {
+                        s.w[a][c] = 0.0;
+                    }
+                }
+            }
+        }
+        let packed = Packed::new(s.shape, |c| s.active[c]);
+        let r: Vec<f64> = (0..packed.len())
+            .map(|m| ((m * 13) % 11) as f64 * 0.3 - 1.4)
+            .collect();
+        let mut r_full = vec![0.0; s.len()];
+        packed.scatter(&r, &mut r_full);
+        for (f32_work, cycles) in [(true, 1), (false, 1), (true, 2)] {
+            let params = MultigridParams {
+                f32_work,
+                cycles,
+                coarsest_nodes: 8,
+                ..Default::default()
+            };
+            let mg = Multigrid::new(s.clone(), &params);
+            let mut scratch = CycleScratch::default();
+            let mut z_full = vec![0.0; s.len()];
+            mg.precondition_with(&r_full, &mut z_full, &mut scratch);
+            let mut expect = vec![0.0; packed.len()];
+            packed.gather(&z_full, &mut expect);
+            let mut z = vec![9.0; packed.len()];
+            mg.precondition_between(
+                CycleInput::Packed(&packed, &r),
+                CycleOutput::Packed(&packed, &mut z),
+                &mut scratch,
+            );
+            assert_eq!(z, expect, "f32 {f32_work}, cycles {cycles}");
+            let mut z2 = vec![9.0; s.len()];
+            mg.precondition_between(
+                CycleInput::Packed(&packed, &r),
+                CycleOutput::Full(&mut z2),
+                &mut scratch,
+            );
+            assert_eq!(z2, z_full, "f32 {f32_work}, cycles {cycles}");
         }
     }
 

@@ -42,7 +42,8 @@
 //! All kernels are rayon-parallel over z-planes with a fixed order per output value:
 //! bit-identical for any thread count.
 
-use super::multigrid::{CycleScratch, Multigrid};
+use super::compact::Packed;
+use super::multigrid::{CycleInput, CycleOutput, CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::BfbtParams;
 use super::real::Real;
@@ -269,22 +270,40 @@ impl Bfbt {
         }
     }
 
-    /// z += Σ_a G_aᵀ A_a G_a q with face vectors of type `T` (the gradient rounded to `T`).
-    fn add_gt_a_g<T: Real>(&self, velocity: [&Stencil; 3], q: &[f64], z: &mut [f64]) {
-        let mut u: Vec<T> = Vec::new();
-        let mut au: Vec<T> = Vec::new();
+    /// z += Σ_a G_aᵀ A_a G_a q with face vectors of type `T` (the gradient rounded to `T`),
+    /// in the face buffers `u`, `au` (resized here; their contents do not matter).
+    fn add_gt_a_g<T: Real>(
+        &self,
+        velocity: [&Stencil; 3],
+        q: &[f64],
+        z: &mut [f64],
+        u: &mut Vec<T>,
+        au: &mut Vec<T>,
+    ) {
         for (a, op) in velocity.iter().enumerate() {
             u.resize(op.len(), T::ZERO);
             au.resize(op.len(), T::ZERO);
-            gradient(&self.mac, a, &op.active, q, &mut u);
+            gradient(&self.mac, a, &op.active, q, u);
             if self.scaled {
-                scale_by_inverse_diagonal(op, &mut u);
+                scale_by_inverse_diagonal(op, u);
             }
-            op.apply(&u, &mut au);
+            op.apply(u, au);
             if self.scaled {
-                scale_by_inverse_diagonal(op, &mut au);
+                scale_by_inverse_diagonal(op, au);
             }
-            add_divergence(&self.mac, a, &au, z);
+            add_divergence(&self.mac, a, au, z);
+        }
+    }
+
+    /// z = Σ_a G_aᵀ A_a G_a q (z overwritten), on the face vectors of the configured
+    /// precision.
+    fn gt_a_g(&self, velocity: [&Stencil; 3], q: &[f64], z: &mut [f64], faces: &mut FaceScratch) {
+        // z is the only cell-sized output: one component at a time.
+        z.par_iter_mut().for_each(|v| *v = 0.0);
+        if self.f32_work {
+            self.add_gt_a_g(velocity, q, z, &mut faces.u32, &mut faces.au32);
+        } else {
+            self.add_gt_a_g(velocity, q, z, &mut faces.u64, &mut faces.au64);
         }
     }
 
@@ -312,14 +331,7 @@ impl Bfbt {
         // has two active cells), so r needs no masking.
         let mut q = vec![0.0; cells];
         self.poisson.precondition_with(r, &mut q, scratch);
-        // z = Σ_a G_aᵀ A_a G_a q, one component at a time (z is the only cell-sized output),
-        // on f32 face vectors when the Poisson cycles are f32 too.
-        z.par_iter_mut().for_each(|v| *v = 0.0);
-        if self.f32_work {
-            self.add_gt_a_g::<f32>(velocity, &q, z);
-        } else {
-            self.add_gt_a_g::<f64>(velocity, &q, z);
-        }
+        self.gt_a_g(velocity, &q, z, &mut FaceScratch::default());
         self.poisson.precondition_with(z, &mut q, scratch);
         let alpha = self.identity_shift;
         z.par_iter_mut()
@@ -329,6 +341,65 @@ impl Bfbt {
                 *zi = if act { qi + alpha * ri } else { *ri };
             });
     }
+
+    /// [`Bfbt::apply_with`] on compact vectors `r`, `z` of the fluid cells (`packed`; `r` is
+    /// zero on the other cells, as the Stokes residual is), the same values bit for bit,
+    /// with every temporary in `work`: `r` is scattered straight into the first Poisson
+    /// cycle and `z` assembled while it is gathered, so no cell-sized vector is allocated.
+    pub fn apply_packed(
+        &self,
+        velocity: [&Stencil; 3],
+        packed: &Packed,
+        r: &[f64],
+        z: &mut [f64],
+        work: BfbtWork<'_>,
+    ) {
+        let BfbtWork {
+            q,
+            middle,
+            faces,
+            cycle,
+        } = work;
+        let cells = self.active.len();
+        let (q, middle) = (&mut q[..cells], &mut middle[..cells]);
+        self.poisson.precondition_between(
+            CycleInput::Packed(packed, r),
+            CycleOutput::Full(q),
+            cycle,
+        );
+        self.gt_a_g(velocity, q, middle, faces);
+        self.poisson.precondition_with(middle, q, cycle);
+        let alpha = self.identity_shift;
+        z.copy_from_slice(r);
+        let q: &[f64] = q;
+        packed.map_into(z, |c, rc| {
+            if self.active[c] {
+                q[c] + alpha * rc
+            } else {
+                rc
+            }
+        });
+    }
+}
+
+/// Face vectors of the middle product Gᵀ A G, kept between BFBt applications (one pair per
+/// precision; only the configured one is ever sized).
+#[derive(Debug, Default)]
+pub struct FaceScratch {
+    u32: Vec<f32>,
+    au32: Vec<f32>,
+    u64: Vec<f64>,
+    au64: Vec<f64>,
+}
+
+/// The work buffers of [`Bfbt::apply_packed`]: two cell-sized full-grid vectors (at least as
+/// long as the cell grid; their contents do not matter), the face vectors and the
+/// multigrid cycle's buffers.
+pub struct BfbtWork<'a> {
+    pub q: &'a mut [f64],
+    pub middle: &'a mut [f64],
+    pub faces: &'a mut FaceScratch,
+    pub cycle: &'a mut CycleScratch,
 }
 
 #[cfg(test)]
@@ -426,12 +497,12 @@ mod tests {
     /// The BFBt block is `M C M + αI` with one symmetric Poisson cycle M on both sides, so it
     /// stays symmetric positive definite with any over-correction of that cycle (the default
     /// 1.2 and a strong 1.9): rᵀ z > 0 and xᵀ(B y) = yᵀ(B x) on random vectors.
-    #[test]
-    fn bfbt_stays_symmetric_positive_definite_with_over_correction() {
-        // An open periodic box with a solid slab across x, so P has walls.
+    /// An open periodic 8³ box with a solid slab across x (cells x = 3, z < 6), so P has
+    /// walls: the fluid-cell predicate and the three velocity operators.
+    fn slab_box() -> ([usize; 3], fn(usize, usize, usize) -> bool, Vec<Stencil>) {
         let n = [8, 8, 8];
         let periodic = [true; 3];
-        let fluid = |i: usize, _j: usize, k: usize| !(i == 3 && k < 6);
+        let fluid: fn(usize, usize, usize) -> bool = |i, _j, k| !(i == 3 && k < 6);
         let mut ops = Vec::new();
         for a in 0..3 {
             let mut s = Stencil::identity(n, periodic);
@@ -465,6 +536,13 @@ mod tests {
             }
             ops.push(s);
         }
+        (n, fluid, ops)
+    }
+
+    #[test]
+    fn bfbt_stays_symmetric_positive_definite_with_over_correction() {
+        let (n, _, ops) = slab_box();
+        let periodic = [true; 3];
         let vel = [&ops[0], &ops[1], &ops[2]];
         let cells: usize = n.iter().product();
         let mut rnd = uniform_in_half(11);
@@ -492,6 +570,54 @@ mod tests {
                 assert!(
                     (xby - ybx).abs() <= 1e-10 * xbx.abs().max(1.0),
                     "scale {scale}: {xby} vs {ybx}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_compact_application_equals_the_full_grid_one_bit_for_bit() {
+        let (n, fluid, ops) = slab_box();
+        let vel = [&ops[0], &ops[1], &ops[2]];
+        let cells: usize = n.iter().product();
+        let packed = Packed::new(n, |c| fluid(c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])));
+        let mut rnd = uniform_in_half(5);
+        // Both precisions: the f32 path scatters straight into the cycle, the f64 one does not.
+        for f32_work in [true, false] {
+            let params = BfbtParams {
+                multigrid: crate::flow::MultigridParams {
+                    smoothing_sweeps: 3,
+                    coarsest_nodes: 8,
+                    f32_work,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let b = Bfbt::new(n, [true; 3], vel, &params);
+            let r: Vec<f64> = (0..packed.len()).map(|_| rnd()).collect();
+            let mut r_full = vec![0.0; cells];
+            packed.scatter(&r, &mut r_full);
+            let mut z_full = vec![0.0; cells];
+            b.apply(vel, &r_full, &mut z_full);
+            let mut expect = vec![0.0; packed.len()];
+            packed.gather(&z_full, &mut expect);
+            let (mut q, mut middle) = (vec![1.0; cells], vec![2.0; cells]);
+            let (mut faces, mut cycle) = (FaceScratch::default(), CycleScratch::default());
+            let mut z = vec![0.0; packed.len()];
+            for _ in 0..2 {
+                // Twice: reused buffers give the same result.
+                let work = BfbtWork {
+                    q: &mut q,
+                    middle: &mut middle,
+                    faces: &mut faces,
+                    cycle: &mut cycle,
+                };
+                b.apply_packed(vel, &packed, &r, &mut z, work);
+                assert!(
+                    z.iter()
+                        .zip(&expect)
+                        .all(|(a, e)| a.to_bits() == e.to_bits()),
+                    "f32_work {f32_work}"
                 );
             }
         }

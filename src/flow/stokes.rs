@@ -40,8 +40,10 @@
 //!
 //! Memory: the MINRES vectors hold only the unknowns that can be non-zero — the open faces
 //! and the fluid cells ([`super::compact`], ≈ 48 % of all faces and cells for a 50 %-porous
-//! sphere packing); each operator product and preconditioner application scatters them into
-//! full-grid scratch buffers, runs the structured kernels and gathers the result. The left-out
+//! sphere packing); each operator product scatters them into full-grid scratch buffers, runs
+//! the structured kernels and gathers the result, and each multigrid cycle of the
+//! preconditioner scatters them straight into its own `f32` work vector and gathers from it
+//! (no full-grid `f64` copy in between: 8–12 % less CPU time at 128³). The left-out
 //! rows are identities with a zero right-hand side whose solution is exactly zero, so the
 //! iteration is the same; only the order of the reductions' partial sums changes (k agreed
 //! to 6e-16 relative at 128³). The fine velocity operators store no couplings (all 1 between
@@ -77,10 +79,10 @@
 
 use super::compact::Packed;
 use super::linalg::{self, Control};
-use super::multigrid::{CycleScratch, Multigrid};
+use super::multigrid::{CycleInput, CycleOutput, CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::{PressurePreconditioner, StokesParams};
-use super::schur::{self, Bfbt};
+use super::schur::{self, Bfbt, BfbtWork, FaceScratch};
 use super::subvoxel::{Crossing, SegmentFrame, SolidSurfaces, SubvoxelInfo};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
@@ -186,8 +188,9 @@ struct System {
     scratch: Mutex<Scratch>,
 }
 
-/// Scratch of [`System::apply`] and [`System::precondition`]: two velocity-component-sized
-/// buffers (input, output) and one cell-sized one (the pressure), reused every iteration.
+/// Scratch of [`System::apply`] and [`System::precondition`], reused every iteration: two
+/// velocity-component-sized buffers (the input and output of a component's operator product;
+/// in the preconditioner the two cell vectors of BFBt) and one cell-sized one (the pressure).
 #[derive(Debug, Default)]
 struct Scratch {
     a: Vec<f64>,
@@ -195,6 +198,8 @@ struct Scratch {
     p: Vec<f64>,
     /// The multigrid cycles' work buffers, shared by the four hierarchies.
     mg: CycleScratch,
+    /// Face vectors of the BFBt middle product.
+    faces: FaceScratch,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -307,31 +312,40 @@ impl System {
         });
     }
 
-    /// z = M⁻¹ r, the block-diagonal preconditioner, on compact vectors.
+    /// z = M⁻¹ r, the block-diagonal preconditioner, on compact vectors (scattered straight
+    /// into the cycles' work vectors, see [`Multigrid::precondition_between`]).
     fn precondition(&self, r: &[f64], z: &mut [f64]) {
         let o = self.coff;
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
         let Scratch {
-            a: ra,
-            b: za,
+            a: full_a,
+            b: full_b,
             mg: cs,
+            faces,
             ..
         } = &mut *guard;
+        let (zu, zp) = z.split_at_mut(o[3]);
+        let mut rest = zu;
         for a in 0..3 {
-            let len = self.mg[a].fine().len();
-            self.packed[a].scatter(&r[o[a]..o[a + 1]], ra);
-            self.mg[a].precondition_with(&ra[..len], &mut za[..len], cs);
-            self.packed[a].gather(&za[..len], &mut z[o[a]..o[a + 1]]);
+            let (za, tail) = rest.split_at_mut(o[a + 1] - o[a]);
+            rest = tail;
+            self.mg[a].precondition_between(
+                CycleInput::Packed(&self.packed[a], &r[o[a]..o[a + 1]]),
+                CycleOutput::Packed(&self.packed[a], za),
+                cs,
+            );
         }
         if let Some(b) = &self.bfbt {
-            let cells = self.cells();
-            self.packed[3].scatter(&r[o[3]..], ra);
-            b.apply_with(self.velocity_ops(), &ra[..cells], &mut za[..cells], cs);
-            self.packed[3].gather(&za[..cells], &mut z[o[3]..]);
+            let work = BfbtWork {
+                q: full_a,
+                middle: full_b,
+                faces,
+                cycle: cs,
+            };
+            b.apply_packed(self.velocity_ops(), &self.packed[3], &r[o[3]..], zp, work);
             return;
         }
-        z[o[3]..]
-            .par_iter_mut()
+        zp.par_iter_mut()
             .zip(r[o[3]..].par_iter().zip(self.p_scale.par_iter()))
             .for_each(|(zi, (ri, si))| *zi = ri * si);
     }
@@ -373,6 +387,7 @@ impl System {
             b: vec![0.0; comp],
             p: vec![0.0; cells],
             mg: CycleScratch::default(),
+            faces: FaceScratch::default(),
         });
         self.packed = packed;
         self.coff = coff;
