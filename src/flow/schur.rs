@@ -497,12 +497,15 @@ mod tests {
     /// The BFBt block is `M C M + αI` with one symmetric Poisson cycle M on both sides, so it
     /// stays symmetric positive definite with any over-correction of that cycle (the default
     /// 1.2 and a strong 1.9): rᵀ z > 0 and xᵀ(B y) = yᵀ(B x) on random vectors.
+    /// Whether cell (i, j, k) is fluid.
+    type CellIsFluid = fn(usize, usize, usize) -> bool;
+
     /// An open periodic 8³ box with a solid slab across x (cells x = 3, z < 6), so P has
     /// walls: the fluid-cell predicate and the three velocity operators.
-    fn slab_box() -> ([usize; 3], fn(usize, usize, usize) -> bool, Vec<Stencil>) {
+    fn slab_box() -> ([usize; 3], CellIsFluid, Vec<Stencil>) {
         let n = [8, 8, 8];
         let periodic = [true; 3];
-        let fluid: fn(usize, usize, usize) -> bool = |i, _j, k| !(i == 3 && k < 6);
+        let fluid: CellIsFluid = |i, _j, k| !(i == 3 && k < 6);
         let mut ops = Vec::new();
         for a in 0..3 {
             let mut s = Stencil::identity(n, periodic);
