@@ -113,6 +113,15 @@ impl Packed {
             });
     }
 
+    /// Run `f(k, values)` for every z-plane k in parallel, with `values` the part of the
+    /// compact vector `c` that holds plane k's kept nodes (in increasing full index).
+    pub fn par_planes_mut(&self, c: &mut [f64], f: impl Fn(usize, &mut [f64]) + Sync) {
+        self.planes_mut(c)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, cp)| f(k, cp));
+    }
+
     /// Run `f(m, full_index)` for every kept node in order (sequential).
     pub fn for_each(&self, mut f: impl FnMut(usize, usize)) {
         let plane = self.plane();

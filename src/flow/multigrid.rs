@@ -57,6 +57,19 @@ pub struct CycleScratch {
     z64: Vec<f64>,
 }
 
+impl CycleScratch {
+    /// The cycle's `f32` right-hand-side and solution buffers, lent out between cycles (their
+    /// contents do not matter to the next cycle): BFBt's middle product runs in them.
+    pub fn f32_pair(&mut self) -> (&mut Vec<f32>, &mut Vec<f32>) {
+        (&mut self.b32, &mut self.x32)
+    }
+
+    /// The full-grid `f64` buffers of the general path, lent out in the same way.
+    pub fn f64_pair(&mut self) -> (&mut Vec<f64>, &mut Vec<f64>) {
+        (&mut self.r64, &mut self.z64)
+    }
+}
+
 /// The right-hand side of a preconditioner application: a full-grid vector, or a compact
 /// one ([`Packed`]) of the fine operator's grid whose missing entries are zero.
 #[derive(Clone, Copy)]

@@ -374,6 +374,26 @@ impl Stencil {
         });
     }
 
+    /// The product `A x` of row (j, k) into `out` (length nx): the row kernel of
+    /// [`Stencil::apply`] (the same values bit for bit), for fused kernels (the Stokes
+    /// operator product, which adds the pressure gradient and compacts in the same pass).
+    pub(super) fn apply_row<T: Real>(
+        &self,
+        x: &[T],
+        j: usize,
+        k: usize,
+        rs: &mut RowScratch<T>,
+        out: &mut [T],
+    ) {
+        self.offdiag_row(x, j, k, rs);
+        let base = self.row_start(j, k);
+        let n = out.len();
+        let (d, xr, off) = (&self.diag[base..base + n], &x[base..base + n], &rs.off[..n]);
+        for (i, yi) in out.iter_mut().enumerate() {
+            *yi = T::from_f32(d[i]) * xr[i] - off[i];
+        }
+    }
+
     /// The residual `b − A x` of row (j, k) into `out` (length nx): the row kernel of
     /// [`Stencil::residual`], for fused kernels (the multigrid's residual + restriction).
     pub(super) fn residual_row<T: Real>(

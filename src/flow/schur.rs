@@ -295,15 +295,17 @@ impl Bfbt {
         }
     }
 
-    /// z = Σ_a G_aᵀ A_a G_a q (z overwritten), on the face vectors of the configured
-    /// precision.
-    fn gt_a_g(&self, velocity: [&Stencil; 3], q: &[f64], z: &mut [f64], faces: &mut FaceScratch) {
+    /// z = Σ_a G_aᵀ A_a G_a q (z overwritten), on face vectors of the configured precision
+    /// borrowed from the cycle's buffers (no multigrid cycle runs meanwhile).
+    fn gt_a_g(&self, velocity: [&Stencil; 3], q: &[f64], z: &mut [f64], cycle: &mut CycleScratch) {
         // z is the only cell-sized output: one component at a time.
         z.par_iter_mut().for_each(|v| *v = 0.0);
         if self.f32_work {
-            self.add_gt_a_g(velocity, q, z, &mut faces.u32, &mut faces.au32);
+            let (u, au) = cycle.f32_pair();
+            self.add_gt_a_g(velocity, q, z, u, au);
         } else {
-            self.add_gt_a_g(velocity, q, z, &mut faces.u64, &mut faces.au64);
+            let (u, au) = cycle.f64_pair();
+            self.add_gt_a_g(velocity, q, z, u, au);
         }
     }
 
@@ -331,7 +333,7 @@ impl Bfbt {
         // has two active cells), so r needs no masking.
         let mut q = vec![0.0; cells];
         self.poisson.precondition_with(r, &mut q, scratch);
-        self.gt_a_g(velocity, &q, z, &mut FaceScratch::default());
+        self.gt_a_g(velocity, &q, z, scratch);
         self.poisson.precondition_with(z, &mut q, scratch);
         let alpha = self.identity_shift;
         z.par_iter_mut()
@@ -345,7 +347,7 @@ impl Bfbt {
     /// [`Bfbt::apply_with`] on compact vectors `r`, `z` of the fluid cells (`packed`; `r` is
     /// zero on the other cells, as the Stokes residual is), the same values bit for bit,
     /// with every temporary in `work`: `r` is scattered straight into the first Poisson
-    /// cycle and `z` assembled while it is gathered, so no cell-sized vector is allocated.
+    /// cycle and `z` assembled while it is gathered, so nothing is allocated.
     pub fn apply_packed(
         &self,
         velocity: [&Stencil; 3],
@@ -354,12 +356,7 @@ impl Bfbt {
         z: &mut [f64],
         work: BfbtWork<'_>,
     ) {
-        let BfbtWork {
-            q,
-            middle,
-            faces,
-            cycle,
-        } = work;
+        let BfbtWork { q, middle, cycle } = work;
         let cells = self.active.len();
         let (q, middle) = (&mut q[..cells], &mut middle[..cells]);
         self.poisson.precondition_between(
@@ -367,7 +364,7 @@ impl Bfbt {
             CycleOutput::Full(q),
             cycle,
         );
-        self.gt_a_g(velocity, q, middle, faces);
+        self.gt_a_g(velocity, q, middle, cycle);
         self.poisson.precondition_with(middle, q, cycle);
         let alpha = self.identity_shift;
         z.copy_from_slice(r);
@@ -382,23 +379,12 @@ impl Bfbt {
     }
 }
 
-/// Face vectors of the middle product Gᵀ A G, kept between BFBt applications (one pair per
-/// precision; only the configured one is ever sized).
-#[derive(Debug, Default)]
-pub struct FaceScratch {
-    u32: Vec<f32>,
-    au32: Vec<f32>,
-    u64: Vec<f64>,
-    au64: Vec<f64>,
-}
-
 /// The work buffers of [`Bfbt::apply_packed`]: two cell-sized full-grid vectors (at least as
-/// long as the cell grid; their contents do not matter), the face vectors and the
-/// multigrid cycle's buffers.
+/// long as the cell grid; their contents do not matter) and the multigrid cycle's buffers,
+/// which between the two Poisson cycles also hold the face vectors of the middle product.
 pub struct BfbtWork<'a> {
     pub q: &'a mut [f64],
     pub middle: &'a mut [f64],
-    pub faces: &'a mut FaceScratch,
     pub cycle: &'a mut CycleScratch,
 }
 
@@ -605,14 +591,13 @@ mod tests {
             let mut expect = vec![0.0; packed.len()];
             packed.gather(&z_full, &mut expect);
             let (mut q, mut middle) = (vec![1.0; cells], vec![2.0; cells]);
-            let (mut faces, mut cycle) = (FaceScratch::default(), CycleScratch::default());
+            let mut cycle = CycleScratch::default();
             let mut z = vec![0.0; packed.len()];
             for _ in 0..2 {
                 // Twice: reused buffers give the same result.
                 let work = BfbtWork {
                     q: &mut q,
                     middle: &mut middle,
-                    faces: &mut faces,
                     cycle: &mut cycle,
                 };
                 b.apply_packed(vel, &packed, &r, &mut z, work);

@@ -80,9 +80,9 @@
 use super::compact::Packed;
 use super::linalg::{self, Control};
 use super::multigrid::{CycleInput, CycleOutput, CycleScratch, Multigrid};
-use super::operators::Stencil;
+use super::operators::{RowScratch, Stencil};
 use super::params::{PressurePreconditioner, StokesParams};
-use super::schur::{self, Bfbt, BfbtWork, FaceScratch};
+use super::schur::{self, Bfbt, BfbtWork};
 use super::subvoxel::{Crossing, SegmentFrame, SolidSurfaces, SubvoxelInfo};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
@@ -189,8 +189,9 @@ struct System {
 }
 
 /// Scratch of [`System::apply`] and [`System::precondition`], reused every iteration: two
-/// velocity-component-sized buffers (the input and output of a component's operator product;
-/// in the preconditioner the two cell vectors of BFBt) and one cell-sized one (the pressure).
+/// velocity-component-sized buffers (a component's input to the operator product, whose
+/// output goes straight to the compact vector; in the preconditioner the two cell vectors of
+/// BFBt) and one cell-sized one (the pressure).
 #[derive(Debug, Default)]
 struct Scratch {
     a: Vec<f64>,
@@ -198,8 +199,6 @@ struct Scratch {
     p: Vec<f64>,
     /// The multigrid cycles' work buffers, shared by the four hierarchies.
     mg: CycleScratch,
-    /// Face vectors of the BFBt middle product.
-    faces: FaceScratch,
 }
 
 fn cell_index(n: [usize; 3], c: [usize; 3]) -> usize {
@@ -237,12 +236,7 @@ impl System {
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         let o = self.coff;
         let mut guard = self.scratch.lock().unwrap_or_else(|e| e.into_inner());
-        let Scratch {
-            a: xa,
-            b: ya,
-            p: pf,
-            ..
-        } = &mut *guard;
+        let Scratch { a: xa, p: pf, .. } = &mut *guard;
         self.packed[3].scatter(&x[o[3]..o[4]], pf);
         let (yu, yp) = y.split_at_mut(o[3]);
         yp.iter_mut().for_each(|v| *v = 0.0);
@@ -253,45 +247,50 @@ impl System {
             let op = self.mg[a].fine();
             let len = op.len();
             self.packed[a].scatter(&x[o[a]..o[a + 1]], xa);
-            op.apply(&xa[..len], &mut ya[..len]);
-            self.add_gradient(a, op, pf, &mut ya[..len]);
-            self.packed[a].gather(&ya[..len], yc);
+            self.momentum_packed(a, op, &xa[..len], pf, yc);
             self.add_divergence(a, &xa[..len], yp);
         }
     }
 
-    /// y_a += G_a p on active faces.
-    fn add_gradient(&self, a: usize, op: &Stencil, p: &[f64], ya: &mut [f64]) {
+    /// `yc = A_a x_a + G_a p` on the open faces of component `a`, written straight into the
+    /// compact output `yc` (one pass: each row's stencil product, its pressure gradient and
+    /// its compaction; the same values bit for bit as the product, then the gradient added,
+    /// then a gather).
+    fn momentum_packed(&self, a: usize, op: &Stencil, xa: &[f64], p: &[f64], yc: &mut [f64]) {
         let s = self.comp_shape[a];
         let n = self.n;
         let periodic = self.periodic[a];
-        ya.par_chunks_mut(s[0] * s[1])
-            .enumerate()
-            .for_each(|(k, plane)| {
-                for j in 0..s[1] {
-                    for i in 0..s[0] {
-                        let f = [i, j, k];
-                        let fi = i + s[0] * (j + s[1] * k);
-                        if !op.active[fi] {
-                            continue;
-                        }
-                        let hi = if f[a] < n[a] {
-                            p[cell_index(n, f)]
-                        } else {
-                            0.0
-                        };
-                        let mut q = f;
-                        if q[a] == 0 {
-                            // Only reachable on a periodic axis (face 0 of an open axis is closed).
-                            debug_assert!(periodic);
-                            q[a] = n[a] - 1;
-                        } else {
-                            q[a] -= 1;
-                        }
-                        plane[i + s[0] * j] += hi - p[cell_index(n, q)];
+        self.packed[a].par_planes_mut(yc, |k, out| {
+            let mut rs = RowScratch::new(s[0]);
+            let mut row = vec![0.0; s[0]];
+            let mut m = 0;
+            for j in 0..s[1] {
+                op.apply_row(xa, j, k, &mut rs, &mut row);
+                let act = &op.active[s[0] * (j + s[1] * k)..s[0] * (j + s[1] * k + 1)];
+                for (i, &ay) in row.iter().enumerate() {
+                    if !act[i] {
+                        continue;
                     }
+                    let f = [i, j, k];
+                    let hi = if f[a] < n[a] {
+                        p[cell_index(n, f)]
+                    } else {
+                        0.0
+                    };
+                    let mut q = f;
+                    if q[a] == 0 {
+                        // Only reachable on a periodic axis (face 0 of an open axis is closed).
+                        debug_assert!(periodic);
+                        q[a] = n[a] - 1;
+                    } else {
+                        q[a] -= 1;
+                    }
+                    out[m] = ay + (hi - p[cell_index(n, q)]);
+                    m += 1;
                 }
-            });
+            }
+            debug_assert_eq!(m, out.len(), "the compact plane holds its open faces");
+        });
     }
 
     /// yp += Gᵀ_a u_a (= −∂u_a/∂x_a) on the fluid cells (compact `yp`, full `ua`); summed
@@ -321,7 +320,6 @@ impl System {
             a: full_a,
             b: full_b,
             mg: cs,
-            faces,
             ..
         } = &mut *guard;
         let (zu, zp) = z.split_at_mut(o[3]);
@@ -339,7 +337,6 @@ impl System {
             let work = BfbtWork {
                 q: full_a,
                 middle: full_b,
-                faces,
                 cycle: cs,
             };
             b.apply_packed(self.velocity_ops(), &self.packed[3], &r[o[3]..], zp, work);
@@ -387,7 +384,6 @@ impl System {
             b: vec![0.0; comp],
             p: vec![0.0; cells],
             mg: CycleScratch::default(),
-            faces: FaceScratch::default(),
         });
         self.packed = packed;
         self.coff = coff;
