@@ -43,6 +43,23 @@ pub fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
         .for_each(|(yi, xi)| *yi += alpha * xi);
 }
 
+/// y ← y + α x, then Σ vᵢ yᵢ of the updated y: one pass instead of [`axpy`] and [`dot`],
+/// the same values bit for bit (each chunk is updated, then summed as [`dot`] sums it).
+pub fn axpy_then_dot(alpha: f64, x: &[f64], y: &mut [f64], v: &[f64]) -> f64 {
+    let parts: Vec<f64> = y
+        .par_chunks_mut(CHUNK)
+        .zip(x.par_chunks(CHUNK))
+        .zip(v.par_chunks(CHUNK))
+        .map(|((yc, xc), vc)| {
+            for (yi, xi) in yc.iter_mut().zip(xc) {
+                *yi += alpha * xi;
+            }
+            vc.iter().zip(yc.iter()).map(|(p, q)| p * q).sum::<f64>()
+        })
+        .collect();
+    parts.iter().sum()
+}
+
 /// What a monitor tells the iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Control {
@@ -176,10 +193,11 @@ where
             .zip(y.par_iter())
             .for_each(|(vi, yi)| *vi = s * yi);
         apply(&v, &mut y);
-        if it >= 2 {
-            axpy(-beta / oldb, &r1, &mut y);
-        }
-        let alfa = dot(&v, &y);
+        let alfa = if it >= 2 {
+            axpy_then_dot(-beta / oldb, &r1, &mut y, &v)
+        } else {
+            dot(&v, &y)
+        };
         axpy(-alfa / beta, &r2, &mut y);
         // (r1, r2) ← (r2, y); y takes the old r1's storage and is overwritten next.
         std::mem::swap(&mut r1, &mut r2);
@@ -206,12 +224,17 @@ where
         let phi = cs * phibar;
         phibar *= sn;
         let denom = 1.0 / gamma;
-        // w_k = (v − oldeps·w_{k−2} − delta·w_{k−1})/γ, written over w_{k−2}.
+        // w_k = (v − oldeps·w_{k−2} − delta·w_{k−1})/γ, written over w_{k−2}, and
+        // x += φ w_k in the same pass.
         w1.par_iter_mut()
             .zip(v.par_iter().zip(w2.par_iter()))
-            .for_each(|(a, (vi, b))| *a = (vi - oldeps * *a - delta * b) * denom);
+            .zip(x.par_iter_mut())
+            .for_each(|((a, (vi, b)), xi)| {
+                let w = (vi - oldeps * *a - delta * b) * denom;
+                *a = w;
+                *xi += phi * w;
+            });
         std::mem::swap(&mut w1, &mut w2);
-        axpy(phi, &w2, x);
         rel = phibar / beta1;
         if monitor(it, x, rel) == Control::Stop {
             return KrylovInfo {
@@ -284,5 +307,21 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(err < 1e-8, "indefinite={indefinite} err={err}");
         }
+    }
+
+    #[test]
+    fn the_fused_update_and_dot_equal_axpy_then_dot_bit_for_bit() {
+        // Longer than two reduction chunks, with a partial last one.
+        let n = 2 * CHUNK + 123;
+        let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos()).collect();
+        let y0: Vec<f64> = (0..n).map(|i| 1.0 / (1.0 + i as f64)).collect();
+        let mut y1 = y0.clone();
+        axpy(-0.73, &x, &mut y1);
+        let d1 = dot(&v, &y1);
+        let mut y2 = y0;
+        let d2 = axpy_then_dot(-0.73, &x, &mut y2, &v);
+        assert_eq!(y1, y2);
+        assert_eq!(d1.to_bits(), d2.to_bits());
     }
 }
