@@ -99,6 +99,10 @@ pub struct Multigrid {
     levels: Vec<Level>,
     coarse: CoarseSolver,
     params: MultigridParams,
+    /// Sweeps before and after the coarse correction on the fine level (see
+    /// [`MultigridParams::fine_sweeps_grow_above_depth`]); the coarse levels use
+    /// `params.smoothing_sweeps`.
+    fine_sweeps: usize,
 }
 
 fn coarse_shape(shape: [usize; 3]) -> [usize; 3] {
@@ -362,10 +366,17 @@ impl Multigrid {
             levels.push(Level { op: c });
         }
         let coarse = CoarseSolver::new(&levels[levels.len() - 1].op);
+        let grow_above = params.fine_sweeps_grow_above_depth;
+        let fine_sweeps = if grow_above > 0 {
+            params.smoothing_sweeps + levels.len().saturating_sub(grow_above)
+        } else {
+            params.smoothing_sweeps
+        };
         Multigrid {
             levels,
             coarse,
             params: params.clone(),
+            fine_sweeps,
         }
     }
 
@@ -377,6 +388,11 @@ impl Multigrid {
     /// Number of levels including the fine one.
     pub fn depth(&self) -> usize {
         self.levels.len()
+    }
+
+    /// Sweeps before and after the coarse correction on the fine level.
+    pub fn fine_sweeps(&self) -> usize {
+        self.fine_sweeps
     }
 
     /// z = M⁻¹ r: one cycle from a zero initial guess (with temporary work buffers).
@@ -589,8 +605,13 @@ impl Multigrid {
             .split_first_mut()
             .expect("scratch sized for the depth");
         let LevelScratch { t, rc, xc } = here;
+        let sweeps = if l == 0 {
+            self.fine_sweeps
+        } else {
+            p.smoothing_sweeps
+        };
         // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
-        self.smooth(op, p.smoothing_sweeps, from_zero, b, x, t);
+        self.smooth(op, sweeps, from_zero, b, x, t);
         let cop = &self.levels[l + 1].op;
         residual_restrict(op, cop, x, b, rc);
         let coarse_cycles = if l + 2 == self.levels.len() {
@@ -602,7 +623,7 @@ impl Multigrid {
             self.cycle(l + 1, rc, xc, c == 0, below);
         }
         prolong_add(op, cop, p.coarse_scale, xc, x);
-        self.smooth(op, p.smoothing_sweeps, false, b, x, t);
+        self.smooth(op, sweeps, false, b, x, t);
     }
 }
 
@@ -731,6 +752,52 @@ mod tests {
             mg.precondition_with(&b, &mut z2, &mut scratch);
             assert_eq!(z1, z2, "sweeps {sweeps}");
         }
+    }
+
+    /// The fine level gains one sweep per level beyond `fine_sweeps_grow_above_depth`, the
+    /// cycle stays symmetric, and the extra sweep changes it (the knob is live).
+    #[test]
+    fn fine_sweeps_grow_with_the_depth_and_the_cycle_stays_symmetric() {
+        let s = laplacian(24);
+        let base = MultigridParams {
+            coarsest_nodes: 8,
+            ..Default::default()
+        };
+        let plain = Multigrid::new(s.clone(), &base);
+        let depth = plain.depth();
+        assert!(depth >= 4, "a real hierarchy: {depth} levels");
+        assert_eq!(plain.fine_sweeps(), base.smoothing_sweeps);
+        let grown = Multigrid::new(
+            s.clone(),
+            &MultigridParams {
+                fine_sweeps_grow_above_depth: depth - 2,
+                ..base.clone()
+            },
+        );
+        assert_eq!(grown.fine_sweeps(), base.smoothing_sweeps + 2);
+        let above = Multigrid::new(
+            s.clone(),
+            &MultigridParams {
+                fine_sweeps_grow_above_depth: depth,
+                ..base.clone()
+            },
+        );
+        assert_eq!(above.fine_sweeps(), base.smoothing_sweeps);
+        let n = s.len();
+        let u: Vec<f64> = (0..n).map(|i| ((i * 37) % 23) as f64 - 11.0).collect();
+        let v: Vec<f64> = (0..n).map(|i| ((i * 11) % 7) as f64 * 0.5 - 1.0).collect();
+        let (mut mu, mut mv, mut pu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        grown.precondition(&u, &mut mu);
+        grown.precondition(&v, &mut mv);
+        plain.precondition(&u, &mut pu);
+        let dot = crate::flow::linalg::dot;
+        let (vmu, umv) = (dot(&v, &mu), dot(&u, &mv));
+        assert!(
+            (vmu - umv).abs() <= 1e-10 * vmu.abs().max(1.0),
+            "{vmu} vs {umv}"
+        );
+        assert!(dot(&u, &mu) > 0.0);
+        assert_ne!(mu, pu);
     }
 
     /// A cycle on compact vectors (scattered into and gathered from the cycle's own work

@@ -28,6 +28,14 @@ pub struct MultigridParams {
     /// pressure-Poisson cycles ([`StokesParams::default`]).
     #[serde(default)]
     pub f32_work: bool,
+    /// Depth-dependent smoothing of the fine level: when the hierarchy has more levels than
+    /// this, the fine level (only) runs one more sweep before and after the coarse correction
+    /// per extra level; 0 = off. Plain aggregation loses a little at every added level, and
+    /// the fine level is where extra smoothing pays: on the 256³ random packing (6 levels)
+    /// one more fine sweep of the BFBt Poisson cycle cut 90 → 75 MINRES iterations, while
+    /// one more sweep on the coarse levels only changed nothing (docs/performance.md).
+    #[serde(default)]
+    pub fine_sweeps_grow_above_depth: usize,
 }
 
 impl Default for MultigridParams {
@@ -40,6 +48,7 @@ impl Default for MultigridParams {
             coarsest_nodes: 512,
             cycles: 1,
             f32_work: false,
+            fine_sweeps_grow_above_depth: 0,
         }
     }
 }
@@ -123,10 +132,14 @@ impl Default for BfbtParams {
             // 256³, where 1.3 took 95 (docs/performance.md). Safe for MINRES whatever it does
             // to the cycle's definiteness: the BFBt block M·GᵀAG·M + αI is positive definite
             // for any symmetric cycle M (see `super::schur`).
+            // Fine sweeps growing above 5 levels: 256³ (6 levels) smooths its fine level 4
+            // times, 90 → 75 MINRES iterations; 128³ (5 levels) and below keep 3, where a
+            // fourth fine sweep did not pay (docs/performance.md).
             multigrid: MultigridParams {
                 smoothing_sweeps: 3,
                 f32_work: true,
                 coarse_scale: 1.2,
+                fine_sweeps_grow_above_depth: 5,
                 ..MultigridParams::default()
             },
         }
