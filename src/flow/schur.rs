@@ -35,8 +35,9 @@
 //!
 //! Cost per application: two multigrid cycles on the cell grid (each ≈ 1.4 velocity-component
 //! cycles with the default three sweeps) plus one gradient, one velocity-operator product and
-//! one divergence, done one velocity component at a time so only three cell-sized temporaries
-//! are live — about as much work again as the velocity block, so a MINRES iteration costs
+//! one divergence, done one velocity component at a time in reused buffers ([`BfbtWork`]; the
+//! face vectors live in the cycle's own `f32` buffers between the two cycles) — about as much
+//! work again as the velocity block, so a MINRES iteration costs
 //! ≈ 2× the identity-preconditioned one and pays off when it saves more than half the
 //! iterations (random packings: 195 → 65 at 64³; dilute SC arrays: 45 → 80, a loss).
 //! All kernels are rayon-parallel over z-planes with a fixed order per output value:
