@@ -14,7 +14,10 @@
 //! The cycle runs on `f64` or, with [`MultigridParams::f32_work`], `f32` work vectors (the
 //! coarsest solve is `f64` either way); its work buffers ([`CycleScratch`]) are reused from
 //! one application to the next and shared between hierarchies. The fine residual is never
-//! stored: it is computed row by row where it is restricted.
+//! stored: it is computed row by row where it is restricted. Its input and output may be
+//! compact vectors ([`CycleInput`], [`CycleOutput`], [`Multigrid::precondition_between`]),
+//! moved straight into and out of the `f32` work vectors. The fine level may smooth more
+//! than the coarse ones on deep hierarchies ([`MultigridParams::fine_sweeps_grow_above_depth`]).
 
 use super::compact::Packed;
 use super::operators::{RowScratch, Stencil};
