@@ -256,6 +256,9 @@ pub fn effective_diffusivity(
         };
         return Ok((0.0, info));
     }
+    // Unit couplings between neighbouring pore cells: derived from the mask instead of stored
+    // when they all are (the same products bit for bit, 12 bytes less per cell).
+    op.use_unit_weights();
     let mg = Multigrid::new(op, &params.multigrid);
     let op = mg.fine();
     let mut last = f64::NAN;

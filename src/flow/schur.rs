@@ -259,7 +259,13 @@ impl Bfbt {
     ) -> Self {
         let comp_shape = [velocity[0].shape, velocity[1].shape, velocity[2].shape];
         let mac = Mac { n, comp_shape };
-        let p = pressure_laplacian(&mac, periodic, velocity, params.scaled);
+        let mut p = pressure_laplacian(&mac, periodic, velocity, params.scaled);
+        // GᵀG couples every two fluid cells that share a face with weight 1 (an open face is
+        // one between two fluid cells), so its couplings need not be stored: 12 bytes less
+        // per cell on the fine level and the same products bit for bit on inputs that are
+        // zero on inactive cells (which the applications below ensure). Kept when any weight
+        // differs (the scaled variant's 1/A_ff, an axis one cell long).
+        p.use_unit_weights();
         let active = p.active.clone();
         Bfbt {
             mac,
@@ -330,10 +336,16 @@ impl Bfbt {
         scratch: &mut CycleScratch,
     ) {
         let cells = r.len();
-        // Inactive cells pass through the cycle unchanged and never enter G (every open face
-        // has two active cells), so r needs no masking.
+        // The Poisson cycle derives its unit couplings from the mask, so its input must be
+        // zero on inactive cells (see `apply_packed`; a full-grid r may carry values on solid
+        // cells); their output is z = r anyway.
+        let r_active: Vec<f64> = r
+            .iter()
+            .zip(&self.active)
+            .map(|(v, &act)| if act { *v } else { 0.0 })
+            .collect();
         let mut q = vec![0.0; cells];
-        self.poisson.precondition_with(r, &mut q, scratch);
+        self.poisson.precondition_with(&r_active, &mut q, scratch);
         self.gt_a_g(velocity, &q, z, scratch);
         self.poisson.precondition_with(z, &mut q, scratch);
         let alpha = self.identity_shift;
@@ -360,6 +372,11 @@ impl Bfbt {
         let BfbtWork { q, middle, cycle } = work;
         let cells = self.active.len();
         let (q, middle) = (&mut q[..cells], &mut middle[..cells]);
+        // With unit couplings derived from the mask, an inactive neighbour's value enters an
+        // active cell's sum, so it must be zero. The inactive neighbours of active cells are
+        // solid (a fluid neighbour shares an open face): the scatter gives them 0. The fluid
+        // cells without an open face keep their r, but every neighbour of theirs is solid.
+        // (The middle product is zero on every inactive cell: it has no open face.)
         self.poisson.precondition_between(
             CycleInput::Packed(packed, r),
             CycleOutput::Full(q),
@@ -610,5 +627,105 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Velocity operators in the MAC layout of [`Mac`] (face f of component a between cells
+    /// f − e_a and f, periodic), open where both cells are fluid, with unit couplings.
+    fn mac_operators(n: [usize; 3], fluid: &[bool]) -> Vec<Stencil> {
+        let mut ops = Vec::new();
+        for a in 0..3 {
+            let mut s = Stencil::identity(n, [true; 3]);
+            for c in 0..s.len() {
+                let f = [c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])];
+                let low = s.neighbour(f, a, false).expect("periodic");
+                if fluid[c] && fluid[s.index(low[0], low[1], low[2])] {
+                    s.active[c] = true;
+                    s.diag[c] = 6.0;
+                }
+            }
+            for c in 0..s.len() {
+                let f = [c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])];
+                for b in 0..3 {
+                    let q = s.neighbour(f, b, true).expect("periodic");
+                    if s.active[c] && s.active[s.index(q[0], q[1], q[2])] {
+                        s.couple(b, c, 1.0);
+                    }
+                }
+            }
+            ops.push(s);
+        }
+        ops
+    }
+
+    #[test]
+    fn unit_poisson_couplings_give_the_stored_ones_bit_for_bit_with_an_isolated_fluid_cell() {
+        // A solid slab x = 3..=5, z < 6, enclosing one fluid cell (4, 2, 2) that has no open
+        // face: a fluid cell inactive in P, where r is not zero.
+        let n = [8, 8, 8];
+        let cells: usize = n.iter().product();
+        let idx = |i: usize, j: usize, k: usize| i + 8 * (j + 8 * k);
+        let mut fluid = vec![true; cells];
+        for k in 0..6 {
+            for j in 0..8 {
+                for i in 3..6 {
+                    fluid[idx(i, j, k)] = false;
+                }
+            }
+        }
+        fluid[idx(4, 2, 2)] = true;
+        let ops = mac_operators(n, &fluid);
+        let vel = [&ops[0], &ops[1], &ops[2]];
+        let params = BfbtParams {
+            multigrid: crate::flow::MultigridParams {
+                smoothing_sweeps: 3,
+                coarsest_nodes: 8,
+                f32_work: true,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let unit = Bfbt::new(n, [true; 3], vel, &params);
+        assert!(unit.poisson.fine().unit_weights, "GᵀG has unit couplings");
+        assert!(!unit.active[idx(4, 2, 2)] && unit.active[idx(0, 0, 0)]);
+        let mut stored = unit.clone();
+        let mac = Mac {
+            n,
+            comp_shape: [n, n, n],
+        };
+        stored.poisson = Multigrid::new(
+            pressure_laplacian(&mac, [true; 3], vel, false),
+            &params.multigrid,
+        );
+        assert!(!stored.poisson.fine().unit_weights);
+        let bits_equal =
+            |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        let mut rnd = uniform_in_half(3);
+        // A full-grid r with values on the solid cells too.
+        let r_all: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+        let (mut z_unit, mut z_stored) = (vec![0.0; cells], vec![0.0; cells]);
+        unit.apply(vel, &r_all, &mut z_unit);
+        stored.apply(vel, &r_all, &mut z_stored);
+        assert!(bits_equal(&z_unit, &z_stored));
+        assert_eq!(z_unit[idx(4, 2, 2)], r_all[idx(4, 2, 2)]);
+        // A compact r over the fluid cells (the isolated one included, non-zero).
+        let packed = Packed::new(n, |c| fluid[c]);
+        let mut r = vec![0.0; packed.len()];
+        packed.gather(&r_all, &mut r);
+        let mut r_full = vec![0.0; cells];
+        packed.scatter(&r, &mut r_full);
+        assert_ne!(r_full[idx(4, 2, 2)], 0.0);
+        stored.apply(vel, &r_full, &mut z_stored);
+        let (mut q, mut middle) = (vec![0.0; cells], vec![0.0; cells]);
+        let mut cycle = CycleScratch::default();
+        let mut z = vec![0.0; packed.len()];
+        let work = BfbtWork {
+            q: &mut q,
+            middle: &mut middle,
+            cycle: &mut cycle,
+        };
+        unit.apply_packed(vel, &packed, &r, &mut z, work);
+        let mut expect = vec![0.0; packed.len()];
+        packed.gather(&z_stored, &mut expect);
+        assert!(bits_equal(&z, &expect));
     }
 }
