@@ -119,7 +119,9 @@ pub fn tortuosity_factor(
             grid.shape.iter().product::<usize>()
         )));
     }
-    effective_diffusivity(grid, &d, axis, params).map(|(_, info)| info)
+    let solved = effective_diffusivity(grid, &d, axis, params).map(|(_, info)| info);
+    super::memory::return_freed_memory();
+    solved
 }
 
 /// Effective diffusivity of a multi-phase image along `axis`: `diffusivity` per cell (x fastest,

@@ -15,6 +15,7 @@
 //! - [`compact`]: [`compact::Packed`], compact storage of the Stokes unknowns (open faces,
 //!   fluid cells) for the MINRES vectors.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
+//! - [`memory`]: [`memory::return_freed_memory`], called after each Stokes and diffusion solve.
 //! - [`params`]: `…Params` / `…Info` structs.
 //! - [`real`]: [`real::Real`], `f64` or `f32` work vectors of the kernels.
 //!
@@ -28,6 +29,7 @@
 pub mod compact;
 pub mod diffusion;
 pub mod linalg;
+pub mod memory;
 pub mod multigrid;
 pub mod operators;
 pub mod params;

@@ -134,10 +134,14 @@ impl FlowSolver for NativeStokes {
 
     fn solve(&self, request: &FlowRequest<'_>) -> Result<(FlowField, FlowSolveInfo)> {
         let threads = request.threads.max(1);
-        match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        let solved = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
             Ok(pool) => pool.install(|| solve_stokes(request, &self.params, self.surfaces())),
             Err(_) => solve_stokes(request, &self.params, self.surfaces()),
-        }
+        };
+        // The system and its hierarchies are gone: give their freed pages back before the
+        // next solve (see `super::memory`).
+        super::memory::return_freed_memory();
+        solved
     }
 }
 
