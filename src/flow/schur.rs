@@ -373,12 +373,14 @@ impl Bfbt {
         let cells = self.active.len();
         let (q, middle) = (&mut q[..cells], &mut middle[..cells]);
         // With unit couplings derived from the mask, an inactive neighbour's value enters an
-        // active cell's sum, so it must be zero. The inactive neighbours of active cells are
-        // solid (a fluid neighbour shares an open face): the scatter gives them 0. The fluid
-        // cells without an open face keep their r, but every neighbour of theirs is solid.
+        // active cell's sum, so the cycle's input must be zero on inactive cells. Solid cells
+        // get 0 from the scatter; fluid cells without an open face (all faces closed, e.g.
+        // covered sub-voxel faces) are masked here, in z until the result overwrites it.
         // (The middle product is zero on every inactive cell: it has no open face.)
+        z.copy_from_slice(r);
+        packed.map_into(z, |c, v| if self.active[c] { v } else { 0.0 });
         self.poisson.precondition_between(
-            CycleInput::Packed(packed, r),
+            CycleInput::Packed(packed, z),
             CycleOutput::Full(q),
             cycle,
         );
@@ -630,15 +632,17 @@ mod tests {
     }
 
     /// Velocity operators in the MAC layout of [`Mac`] (face f of component a between cells
-    /// f − e_a and f, periodic), open where both cells are fluid, with unit couplings.
-    fn mac_operators(n: [usize; 3], fluid: &[bool]) -> Vec<Stencil> {
+    /// f − e_a and f, periodic), open where both cells are fluid and neither is `closed`
+    /// (a fluid cell whose faces are all closed), with unit couplings.
+    fn mac_operators(n: [usize; 3], fluid: &[bool], closed: usize) -> Vec<Stencil> {
         let mut ops = Vec::new();
         for a in 0..3 {
             let mut s = Stencil::identity(n, [true; 3]);
             for c in 0..s.len() {
                 let f = [c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])];
                 let low = s.neighbour(f, a, false).expect("periodic");
-                if fluid[c] && fluid[s.index(low[0], low[1], low[2])] {
+                let low = s.index(low[0], low[1], low[2]);
+                if fluid[c] && fluid[low] && c != closed && low != closed {
                     s.active[c] = true;
                     s.diag[c] = 6.0;
                 }
@@ -658,7 +662,7 @@ mod tests {
     }
 
     #[test]
-    fn unit_poisson_couplings_give_the_stored_ones_bit_for_bit_with_an_isolated_fluid_cell() {
+    fn unit_poisson_couplings_give_the_stored_ones_bit_for_bit_with_inactive_fluid_cells() {
         // A solid slab x = 3..=5, z < 6, enclosing one fluid cell (4, 2, 2) that has no open
         // face: a fluid cell inactive in P, where r is not zero.
         let n = [8, 8, 8];
@@ -673,7 +677,10 @@ mod tests {
             }
         }
         fluid[idx(4, 2, 2)] = true;
-        let ops = mac_operators(n, &fluid);
+        // A fluid cell in the open region with all its faces closed: inactive in P, next to
+        // active cells.
+        let closed = idx(1, 5, 7);
+        let ops = mac_operators(n, &fluid, closed);
         let vel = [&ops[0], &ops[1], &ops[2]];
         let params = BfbtParams {
             multigrid: crate::flow::MultigridParams {
@@ -686,7 +693,7 @@ mod tests {
         };
         let unit = Bfbt::new(n, [true; 3], vel, &params);
         assert!(unit.poisson.fine().unit_weights, "GᵀG has unit couplings");
-        assert!(!unit.active[idx(4, 2, 2)] && unit.active[idx(0, 0, 0)]);
+        assert!(!unit.active[idx(4, 2, 2)] && !unit.active[closed] && unit.active[idx(0, 0, 0)]);
         let mut stored = unit.clone();
         let mac = Mac {
             n,
@@ -714,6 +721,7 @@ mod tests {
         let mut r_full = vec![0.0; cells];
         packed.scatter(&r, &mut r_full);
         assert_ne!(r_full[idx(4, 2, 2)], 0.0);
+        assert_ne!(r_full[closed], 0.0);
         stored.apply(vel, &r_full, &mut z_stored);
         let (mut q, mut middle) = (vec![0.0; cells], vec![0.0; cells]);
         let mut cycle = CycleScratch::default();
