@@ -427,27 +427,7 @@ impl Multigrid {
     ) {
         let len = self.fine().len();
         if self.params.f32_work && self.params.cycles <= 1 {
-            Self::size_levels(&self.levels, &mut scratch.levels32);
-            let CycleScratch {
-                levels32, b32, x32, ..
-            } = scratch;
-            b32.resize(len, 0.0);
-            x32.resize(len, 0.0);
-            match r {
-                CycleInput::Full(r) => b32
-                    .par_iter_mut()
-                    .zip(r.par_iter())
-                    .for_each(|(b, r)| *b = *r as f32),
-                CycleInput::Packed(p, c) => p.scatter(c, b32),
-            }
-            self.cycle(0, b32, x32, true, levels32);
-            match z {
-                CycleOutput::Full(z) => z
-                    .par_iter_mut()
-                    .zip(x32.par_iter())
-                    .for_each(|(z, x)| *z = *x as f64),
-                CycleOutput::Packed(p, c) => p.gather(x32, c),
-            }
+            self.cycle_f32(r, z, scratch);
             return;
         }
         // The general path works on full-grid f64 vectors.
@@ -475,11 +455,7 @@ impl Multigrid {
 
     /// [`Multigrid::precondition_with`] on full-grid vectors, any precision and cycle count.
     fn precondition_full(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
-        if self.params.f32_work {
-            Self::size_levels(&self.levels, &mut scratch.levels32);
-            scratch.b32.resize(r.len(), 0.0);
-            scratch.x32.resize(r.len(), 0.0);
-        } else {
+        if !self.params.f32_work {
             Self::size_levels(&self.levels, &mut scratch.levels);
         }
         self.cycle_once(r, z, scratch);
@@ -498,18 +474,36 @@ impl Multigrid {
     /// One cycle z = M⁻¹ r in the configured precision (no repetition).
     fn cycle_once(&self, r: &[f64], z: &mut [f64], scratch: &mut CycleScratch) {
         if self.params.f32_work {
-            let CycleScratch {
-                levels32, b32, x32, ..
-            } = scratch;
-            b32.par_iter_mut()
-                .zip(r.par_iter())
-                .for_each(|(b, r)| *b = *r as f32);
-            self.cycle(0, b32, x32, true, levels32);
-            z.par_iter_mut()
-                .zip(x32.par_iter())
-                .for_each(|(z, x)| *z = *x as f64);
+            self.cycle_f32(CycleInput::Full(r), CycleOutput::Full(z), scratch);
         } else {
             self.cycle(0, r, z, true, &mut scratch.levels);
+        }
+    }
+
+    /// One cycle on the `f32` work vectors: `r` rounded into the right-hand side, the
+    /// solution widened into `z`, in either layout (a compact vector moves straight in/out).
+    fn cycle_f32(&self, r: CycleInput<'_>, z: CycleOutput<'_>, scratch: &mut CycleScratch) {
+        let len = self.fine().len();
+        Self::size_levels(&self.levels, &mut scratch.levels32);
+        let CycleScratch {
+            levels32, b32, x32, ..
+        } = scratch;
+        b32.resize(len, 0.0);
+        x32.resize(len, 0.0);
+        match r {
+            CycleInput::Full(r) => b32
+                .par_iter_mut()
+                .zip(r.par_iter())
+                .for_each(|(b, r)| *b = *r as f32),
+            CycleInput::Packed(p, c) => p.scatter(c, b32),
+        }
+        self.cycle(0, b32, x32, true, levels32);
+        match z {
+            CycleOutput::Full(z) => z
+                .par_iter_mut()
+                .zip(x32.par_iter())
+                .for_each(|(z, x)| *z = *x as f64),
+            CycleOutput::Packed(p, c) => p.gather(x32, c),
         }
     }
 

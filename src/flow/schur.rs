@@ -321,46 +321,25 @@ impl Bfbt {
         self.poisson.depth()
     }
 
-    /// `z = (M (Gᵀ A G) M + α I) r` on cells with open faces, `z = r` elsewhere; `velocity`
-    /// are the fine velocity operators A_a (the same ones [`Bfbt::new`] saw).
+    /// `z = (M (Gᵀ A G) M + α I) r` on cells with open faces, `z = r` elsewhere, for full-grid
+    /// vectors; `velocity` are the fine velocity operators A_a (the same ones [`Bfbt::new`]
+    /// saw). [`Bfbt::apply_packed`] with every cell kept and fresh work buffers.
     pub fn apply(&self, velocity: [&Stencil; 3], r: &[f64], z: &mut [f64]) {
-        self.apply_with(velocity, r, z, &mut CycleScratch::default());
-    }
-
-    /// [`Bfbt::apply`] with reusable multigrid work buffers (the same result bit for bit).
-    pub fn apply_with(
-        &self,
-        velocity: [&Stencil; 3],
-        r: &[f64],
-        z: &mut [f64],
-        scratch: &mut CycleScratch,
-    ) {
         let cells = r.len();
-        // The Poisson cycle derives its unit couplings from the mask, so its input must be
-        // zero on inactive cells (see `apply_packed`; a full-grid r may carry values on solid
-        // cells); their output is z = r anyway.
-        let r_active: Vec<f64> = r
-            .iter()
-            .zip(&self.active)
-            .map(|(v, &act)| if act { *v } else { 0.0 })
-            .collect();
-        let mut q = vec![0.0; cells];
-        self.poisson.precondition_with(&r_active, &mut q, scratch);
-        self.gt_a_g(velocity, &q, z, scratch);
-        self.poisson.precondition_with(z, &mut q, scratch);
-        let alpha = self.identity_shift;
-        z.par_iter_mut()
-            .zip(q.par_iter().zip(r.par_iter()))
-            .zip(self.active.par_iter())
-            .for_each(|((zi, (qi, ri)), &act)| {
-                *zi = if act { qi + alpha * ri } else { *ri };
-            });
+        let every_cell = Packed::new(self.mac.n, |_| true);
+        let (mut q, mut middle) = (vec![0.0; cells], vec![0.0; cells]);
+        let work = BfbtWork {
+            q: &mut q,
+            middle: &mut middle,
+            cycle: &mut CycleScratch::default(),
+        };
+        self.apply_packed(velocity, &every_cell, r, z, work);
     }
 
-    /// [`Bfbt::apply_with`] on compact vectors `r`, `z` of the fluid cells (`packed`; `r` is
-    /// zero on the other cells, as the Stokes residual is), the same values bit for bit,
-    /// with every temporary in `work`: `r` is scattered straight into the first Poisson
-    /// cycle and `z` assembled while it is gathered, so nothing is allocated.
+    /// The BFBt application on compact vectors `r`, `z` of the cells kept by `packed` (the
+    /// fluid cells in the Stokes solve; `r` is zero on the others), with every temporary in
+    /// `work`: `r` is scattered straight into the first Poisson cycle and `z` assembled while
+    /// it is gathered, so nothing is allocated.
     pub fn apply_packed(
         &self,
         velocity: [&Stencil; 3],
@@ -373,9 +352,10 @@ impl Bfbt {
         let cells = self.active.len();
         let (q, middle) = (&mut q[..cells], &mut middle[..cells]);
         // With unit couplings derived from the mask, an inactive neighbour's value enters an
-        // active cell's sum, so the cycle's input must be zero on inactive cells. Solid cells
-        // get 0 from the scatter; fluid cells without an open face (all faces closed, e.g.
-        // covered sub-voxel faces) are masked here, in z until the result overwrites it.
+        // active cell's sum, so the cycle's input must be zero on inactive cells: masked here
+        // (kept cells without an open face: solid ones in a full-grid application, fluid
+        // ones with all faces closed, e.g. covered sub-voxel faces; the scatter zeroes the
+        // rest), in z until the result overwrites it.
         // (The middle product is zero on every inactive cell: it has no open face.)
         z.copy_from_slice(r);
         packed.map_into(z, |c, v| if self.active[c] { v } else { 0.0 });
