@@ -122,6 +122,28 @@ impl Packed {
             .for_each(|(k, cp)| f(k, cp));
     }
 
+    /// Run `f(j, k, offsets, values)` for every grid row (j, k) in parallel over z-planes:
+    /// `offsets` are the in-plane offsets (`i + nx·j`) of the row's kept nodes, increasing,
+    /// and `values` their entries of the compact vector `c`. Row kernels then know j and k
+    /// without dividing a full index per node.
+    pub fn par_rows_mut(&self, c: &mut [f64], f: impl Fn(usize, usize, &[u32], &mut [f64]) + Sync) {
+        let [nx, ny, _] = self.shape;
+        self.planes_mut(c)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(k, cp)| {
+                let loc = &self.local[self.plane_start[k]..self.plane_start[k + 1]];
+                let mut start = 0;
+                for j in 0..ny {
+                    let row_end = (nx * (j + 1)) as u64;
+                    let len = loc[start..].partition_point(|&l| (l as u64) < row_end);
+                    let end = start + len;
+                    f(j, k, &loc[start..end], &mut cp[start..end]);
+                    start = end;
+                }
+            });
+    }
+
     /// Run `f(m, full_index)` for every kept node in order (sequential).
     pub fn for_each(&self, mut f: impl FnMut(usize, usize)) {
         let plane = self.plane();
@@ -179,6 +201,15 @@ mod tests {
         let mut d = c.clone();
         p.map_into(&mut d, |i, v| v + i as f64);
         p.for_each(|m, i| assert_eq!(d[m], c[m] + i as f64));
+        let mut e = c.clone();
+        p.par_rows_mut(&mut e, |j, k, offsets, values| {
+            for (v, &l) in values.iter_mut().zip(offsets) {
+                let i = l as usize - shape[0] * j;
+                assert!(i < shape[0], "the offset lies in its row");
+                *v += (i + shape[0] * (j + shape[1] * k)) as f64;
+            }
+        });
+        assert_eq!(e, d, "every kept node visited once, in its own row");
     }
 
     #[test]

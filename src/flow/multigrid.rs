@@ -112,50 +112,70 @@ fn coarse_shape(shape: [usize; 3]) -> [usize; 3] {
     shape.map(|n| n.div_ceil(2))
 }
 
-/// Galerkin coarse operator of 2×2×2 aggregation.
+/// Galerkin coarse operator of 2×2×2 aggregation. Parallel over coarse z-planes: each
+/// coarse node sums its children's entries in the order z, y, x ascending whatever the
+/// thread count.
 fn coarsen(fine: &Stencil) -> Stencil {
     let cs = coarse_shape(fine.shape);
-    let mut c = Stencil::identity(cs, fine.periodic);
-    let n = c.len();
-    let mut diag = vec![0.0f64; n];
-    let mut w = [vec![0.0f64; n], vec![0.0f64; n], vec![0.0f64; n]];
     let [nx, ny, nz] = fine.shape;
-    for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                let f = fine.index(i, j, k);
-                if !fine.active[f] {
-                    continue;
+    let [cx, cy, _] = cs;
+    let cplane = cx * cy;
+    // Per coarse plane: active flags, f64 diagonal sums and f64 coupling sums.
+    type PlaneSums = (Vec<bool>, Vec<f64>, [Vec<f64>; 3]);
+    let planes: Vec<PlaneSums> = (0..cs[2])
+        .into_par_iter()
+        .map(|kc| {
+            let mut active = vec![false; cplane];
+            let mut diag = vec![0.0f64; cplane];
+            let mut w = [
+                vec![0.0f64; cplane],
+                vec![0.0f64; cplane],
+                vec![0.0f64; cplane],
+            ];
+            let offset = kc * cplane;
+            for k in (2 * kc)..(2 * kc + 2).min(nz) {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let f = fine.index(i, j, k);
+                        if !fine.active[f] {
+                            continue;
+                        }
+                        let ci = i / 2 + cx * (j / 2);
+                        active[ci] = true;
+                        diag[ci] += fine.diag[f] as f64;
+                        for (a, wa) in w.iter_mut().enumerate() {
+                            let wv = fine.weight(a, [i, j, k]) as f64;
+                            if wv == 0.0 {
+                                continue;
+                            }
+                            let Some(q) = fine.neighbour([i, j, k], a, true) else {
+                                continue;
+                            };
+                            let cj = (q[0] / 2) + cx * ((q[1] / 2) + cy * (q[2] / 2));
+                            if cj == ci + offset {
+                                diag[ci] -= 2.0 * wv;
+                            } else {
+                                wa[ci] += wv;
+                            }
+                        }
+                    }
                 }
-                let ci = c.index(i / 2, j / 2, k / 2);
+            }
+            (active, diag, w)
+        })
+        .collect();
+    let mut c = Stencil::identity(cs, fine.periodic);
+    for (kc, (active, diag, w)) in planes.into_iter().enumerate() {
+        let offset = kc * cplane;
+        for l in 0..cplane {
+            let ci = offset + l;
+            if active[l] && diag[l] > 1e-9 {
                 c.active[ci] = true;
-                diag[ci] += fine.diag[f] as f64;
-                for (a, wa) in w.iter_mut().enumerate() {
-                    let wv = fine.weight(a, [i, j, k]) as f64;
-                    if wv == 0.0 {
-                        continue;
-                    }
-                    let Some(q) = fine.neighbour([i, j, k], a, true) else {
-                        continue;
-                    };
-                    let cj = c.index(q[0] / 2, q[1] / 2, q[2] / 2);
-                    if cj == ci {
-                        diag[ci] -= 2.0 * wv;
-                    } else {
-                        wa[ci] += wv;
-                    }
+                c.diag[ci] = diag[l] as f32;
+                for (cw, wa) in c.w.iter_mut().zip(&w) {
+                    cw[ci] = wa[l] as f32;
                 }
             }
-        }
-    }
-    for ci in 0..n {
-        if c.active[ci] && diag[ci] > 1e-9 {
-            c.diag[ci] = diag[ci] as f32;
-            for (cw, wa) in c.w.iter_mut().zip(&w) {
-                cw[ci] = wa[ci] as f32;
-            }
-        } else {
-            c.active[ci] = false;
         }
     }
     // A coupling into a node made inactive above must vanish too (keeps symmetry).
@@ -168,8 +188,10 @@ fn coarsen(fine: &Stencil) -> Stencil {
                     if c.w[a][ci] == 0.0 {
                         continue;
                     }
-                    let q = c.neighbour([i, j, k], a, true);
-                    let ok = c.active[ci] && q.is_some_and(|q| c.active[c.index(q[0], q[1], q[2])]);
+                    let ok = c.active[ci]
+                        && c.up_neighbour(a, [i, j, k], ci)
+                            .is_some_and(|q| c.active[q])
+                        || c.active[ci] && c.shape[a] == 1 && c.periodic[a];
                     if !ok {
                         c.w[a][ci] = 0.0;
                     }
@@ -219,10 +241,16 @@ fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T]
                     fine.residual_row(x, b, j, k, &mut rs, &mut row);
                     let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
                     let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
-                    for (i, (&r, &a)) in row.iter().zip(act).enumerate() {
-                        if a {
-                            out[i / 2] += r;
-                        }
+                    // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
+                    // changes nothing (a sum started from +0.0 is never −0.0), so the select
+                    // gives the branch's values and lets the loop vectorise.
+                    let keep = |r: T, a: bool| if a { r } else { T::ZERO };
+                    let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
+                    for (o, (r, a)) in out.iter_mut().zip(pairs) {
+                        *o = *o + keep(r[0], a[0]) + keep(r[1], a[1]);
+                    }
+                    if nx % 2 == 1 {
+                        out[nx / 2] += keep(row[nx - 1], act[nx - 1]);
                     }
                 }
             }
@@ -244,9 +272,16 @@ fn prolong_add<T: Real>(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[T], x: &
                 let f0 = nx * (j + ny * k);
                 let act = &fine.active[f0..f0 + nx];
                 let out = &mut plane[nx * j..nx * (j + 1)];
-                for i in 0..nx {
-                    let v = out[i] + s * xrow[i / 2];
-                    out[i] = if act[i] { v } else { out[i] };
+                // Pairs of children share their coarse value (the same products as per child).
+                let pairs = out.chunks_exact_mut(2).zip(act.chunks_exact(2));
+                for (c, (o, a)) in xrow.iter().zip(pairs) {
+                    let v = s * *c;
+                    o[0] = if a[0] { o[0] + v } else { o[0] };
+                    o[1] = if a[1] { o[1] + v } else { o[1] };
+                }
+                if nx % 2 == 1 {
+                    let v = out[nx - 1] + s * xrow[nx / 2];
+                    out[nx - 1] = if act[nx - 1] { v } else { out[nx - 1] };
                 }
             }
         });

@@ -80,10 +80,34 @@ impl Stencil {
         if !self.unit_weights {
             return self.w[axis][c];
         }
-        match self.neighbour(ijk, axis, true) {
-            Some(q) if q != ijk && self.active[c] && self.active[self.index(q[0], q[1], q[2])] => {
-                1.0
-            }
+        self.derived_weight(axis, ijk, c)
+    }
+
+    /// Linear index of the `+axis` neighbour of node `c` at `ijk` (wrapping on a periodic
+    /// axis), `None` beyond a closed end or when the wrap returns to `c` (an axis one node long).
+    #[inline]
+    pub fn up_neighbour(&self, axis: usize, ijk: [usize; 3], c: usize) -> Option<usize> {
+        let n = self.shape[axis];
+        let stride = match axis {
+            0 => 1,
+            1 => self.shape[0],
+            _ => self.shape[0] * self.shape[1],
+        };
+        if ijk[axis] + 1 < n {
+            Some(c + stride)
+        } else if self.periodic[axis] && n > 1 {
+            Some(c - (n - 1) * stride)
+        } else {
+            None
+        }
+    }
+
+    /// The unit weight of [`Stencil::use_unit_weights`]: 1 between two distinct active
+    /// neighbours, 0 otherwise.
+    #[inline]
+    fn derived_weight(&self, axis: usize, ijk: [usize; 3], c: usize) -> f32 {
+        match self.up_neighbour(axis, ijk, c) {
+            Some(q) if self.active[c] && self.active[q] => 1.0,
             _ => 0.0,
         }
     }
@@ -98,25 +122,17 @@ impl Stencil {
             return true;
         }
         let [nx, ny, nz] = self.shape;
-        let stored = std::mem::take(&mut self.w);
-        self.unit_weights = true;
-        let mut same = true;
-        'all: for k in 0..nz {
-            for j in 0..ny {
-                for i in 0..nx {
+        let same = (0..nz).into_par_iter().all(|k| {
+            (0..ny).all(|j| {
+                (0..nx).all(|i| {
                     let c = self.index(i, j, k);
-                    for (a, wa) in stored.iter().enumerate() {
-                        if wa[c] != self.weight(a, [i, j, k]) {
-                            same = false;
-                            break 'all;
-                        }
-                    }
-                }
-            }
-        }
-        if !same {
-            self.unit_weights = false;
-            self.w = stored;
+                    (0..3).all(|a| self.w[a][c] == self.derived_weight(a, [i, j, k], c))
+                })
+            })
+        });
+        if same {
+            self.unit_weights = true;
+            self.w = Default::default();
         }
         same
     }
@@ -442,16 +458,23 @@ impl Stencil {
     /// without the stencil pass; the same floating-point result as [`Stencil::jacobi`] on 0.
     pub fn jacobi_from_zero<T: Real>(&self, omega: f64, b: &[T], x_new: &mut [T]) {
         let omega = T::from_f64(omega);
-        x_new
-            .par_iter_mut()
-            .zip(b.par_iter())
-            .zip(self.diag.par_iter().zip(self.active.par_iter()))
-            .for_each(|((xi, bi), (d, &act))| {
-                *xi = if act {
-                    omega * *bi / T::from_f32(*d)
-                } else {
-                    *bi
-                };
+        let plane = self.shape[0] * self.shape[1];
+        // Plane slices and an index loop rather than zipped parallel iterators: the loop
+        // then vectorises.
+        x_new[..self.len()]
+            .par_chunks_mut(plane)
+            .enumerate()
+            .for_each(|(k, xp)| {
+                let range = k * plane..(k + 1) * plane;
+                let (bp, dp, ap) = (
+                    &b[range.clone()],
+                    &self.diag[range.clone()],
+                    &self.active[range],
+                );
+                for i in 0..xp.len() {
+                    let v = omega * bp[i] / T::from_f32(dp[i]);
+                    xp[i] = if ap[i] { v } else { bp[i] };
+                }
             });
     }
 

@@ -124,7 +124,9 @@ impl Mac {
         (f[a] < self.n[a]).then(|| self.cell(f))
     }
 
-    /// Face of component `a` above cell `c` (wrapping on a periodic axis).
+    /// Face of component `a` above cell `c` (wrapping on a periodic axis); the cell-by-cell
+    /// reference of the divergence's row kernel.
+    #[cfg(test)]
     fn high_face(&self, a: usize, c: [usize; 3]) -> usize {
         let cs = self.comp_shape[a];
         let mut h = c;
@@ -141,40 +143,113 @@ impl Mac {
     }
 }
 
+/// `d[i] = p(high cell) − p(low cell)` for every face i of row (j, k) of the face grid of
+/// component `a` (shape `cs`, cell grid `n`): the low cell wraps across face 0 (face 0 of an
+/// open axis is closed, so its value is never used), and beyond the outlet face of an open
+/// axis p = 0, so d = 0 − p(low). Closed faces get a value too; callers mask them. Whole
+/// rows at a time, so the loops vectorise: the pressure gradient of the Stokes operator
+/// product (`stokes`) and of BFBt's middle product ([`gradient`]).
+pub(super) fn pressure_difference_row(
+    n: [usize; 3],
+    cs: [usize; 3],
+    a: usize,
+    [j, k]: [usize; 2],
+    p: &[f64],
+    d: &mut [f64],
+) {
+    let nx = n[0];
+    let cell_row = |j: usize, k: usize| nx * (j + n[1] * k);
+    if a == 0 {
+        // Face i lies between cells i − 1 (wrapping) and i (none beyond the last cell of an
+        // open axis, whose row has n + 1 faces).
+        let pr = &p[cell_row(j, k)..][..nx];
+        d[0] = pr[0] - pr[nx - 1];
+        for i in 1..nx {
+            d[i] = pr[i] - pr[i - 1];
+        }
+        if cs[0] > nx {
+            d[nx] = 0.0 - pr[nx - 1];
+        }
+        return;
+    }
+    // Faces of row `pos` along y or z lie between cell rows pos − 1 (wrapping) and pos (none
+    // for the outlet row of an open axis).
+    let (pos, na) = if a == 1 { (j, n[1]) } else { (k, n[2]) };
+    let row = |q: usize| {
+        if a == 1 {
+            cell_row(q, k)
+        } else {
+            cell_row(j, q)
+        }
+    };
+    let lo = &p[row(if pos == 0 { na - 1 } else { pos - 1 })..][..nx];
+    let d = &mut d[..nx];
+    if pos < na {
+        let hi = &p[row(pos)..][..nx];
+        for i in 0..nx {
+            d[i] = hi[i] - lo[i];
+        }
+    } else {
+        for i in 0..nx {
+            d[i] = 0.0 - lo[i];
+        }
+    }
+}
+
 /// `u = G_a p` on the open faces of component `a` (0 on closed faces); the outlet face of an
-/// open axis sees p = 0 beyond it, like the stokes gradient.
+/// open axis sees p = 0 beyond it, like the stokes gradient. Row by row
+/// ([`pressure_difference_row`]; the same values bit for bit as the face-by-face
+/// definition, `tests::gradient_face_by_face`).
 fn gradient<T: Real>(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [T]) {
     let cs = mac.comp_shape[a];
     u.par_chunks_mut(cs[0] * cs[1])
         .enumerate()
         .for_each(|(k, plane)| {
+            let mut d = vec![0.0; cs[0]];
             for j in 0..cs[1] {
+                pressure_difference_row(mac.n, cs, a, [j, k], p, &mut d);
+                let f0 = cs[0] * (j + cs[1] * k);
+                let act = &active[f0..f0 + cs[0]];
+                let out = &mut plane[cs[0] * j..cs[0] * (j + 1)];
                 for i in 0..cs[0] {
-                    let f = [i, j, k];
-                    let out = &mut plane[i + cs[0] * j];
-                    if !active[mac.face_index(a, f)] {
-                        *out = T::ZERO;
-                        continue;
-                    }
-                    let hi = mac.high_cell(a, f).map_or(0.0, |c| p[c]);
-                    *out = T::from_f64(hi - p[mac.low_cell(a, f)]);
+                    out[i] = if act[i] { T::from_f64(d[i]) } else { T::ZERO };
                 }
             }
         });
 }
 
-/// `out += G_aᵀ u` per cell (= −∂u_a/∂x_a), the transpose of [`gradient`].
+/// `out += G_aᵀ u` per cell (= −∂u_a/∂x_a), the transpose of [`gradient`]; row by row like
+/// it (the same values bit for bit as `tests::add_divergence_cell_by_cell`).
 fn add_divergence<T: Real>(mac: &Mac, a: usize, u: &[T], out: &mut [f64]) {
     let n = mac.n;
+    let cs = mac.comp_shape[a];
+    let nx = n[0];
+    let face_row = |j: usize, k: usize| cs[0] * (j + cs[1] * k);
     out.par_chunks_mut(n[0] * n[1])
         .enumerate()
         .for_each(|(k, plane)| {
             for j in 0..n[1] {
-                for i in 0..n[0] {
-                    let c = [i, j, k];
-                    let lo = mac.face_index(a, c);
-                    let hi = mac.high_face(a, c);
-                    plane[i + n[0] * j] += (u[lo] - u[hi]).to_f64();
+                let o = &mut plane[nx * j..nx * (j + 1)];
+                if a == 0 {
+                    // Cell i: low face i, high face i + 1 (face 0 again on a periodic axis).
+                    let ur = &u[face_row(j, k)..][..cs[0]];
+                    for i in 0..nx - 1 {
+                        o[i] += (ur[i] - ur[i + 1]).to_f64();
+                    }
+                    let last = if cs[0] == nx { ur[0] } else { ur[nx] };
+                    o[nx - 1] += (ur[nx - 1] - last).to_f64();
+                    continue;
+                }
+                let (pos, ca) = if a == 1 { (j, cs[1]) } else { (k, cs[2]) };
+                let up = if pos + 1 == ca { 0 } else { pos + 1 };
+                let (lo, hi) = if a == 1 {
+                    (face_row(j, k), face_row(up, k))
+                } else {
+                    (face_row(j, k), face_row(j, up))
+                };
+                let (lo, hi) = (&u[lo..][..nx], &u[hi..][..nx]);
+                for i in 0..nx {
+                    o[i] += (lo[i] - hi[i]).to_f64();
                 }
             }
         });
@@ -392,6 +467,50 @@ pub struct BfbtWork<'a> {
 mod tests {
     use super::*;
 
+    /// The face-by-face definition of [`gradient`] (the reference its row kernel must equal).
+    fn gradient_face_by_face<T: Real>(
+        mac: &Mac,
+        a: usize,
+        active: &[bool],
+        p: &[f64],
+        u: &mut [T],
+    ) {
+        let cs = mac.comp_shape[a];
+        u.par_chunks_mut(cs[0] * cs[1])
+            .enumerate()
+            .for_each(|(k, plane)| {
+                for j in 0..cs[1] {
+                    for i in 0..cs[0] {
+                        let f = [i, j, k];
+                        let out = &mut plane[i + cs[0] * j];
+                        if !active[mac.face_index(a, f)] {
+                            *out = T::ZERO;
+                            continue;
+                        }
+                        let hi = mac.high_cell(a, f).map_or(0.0, |c| p[c]);
+                        *out = T::from_f64(hi - p[mac.low_cell(a, f)]);
+                    }
+                }
+            });
+    }
+
+    /// The cell-by-cell definition of [`add_divergence`] (the reference its row kernel must equal).
+    fn add_divergence_cell_by_cell<T: Real>(mac: &Mac, a: usize, u: &[T], out: &mut [f64]) {
+        let n = mac.n;
+        out.par_chunks_mut(n[0] * n[1])
+            .enumerate()
+            .for_each(|(k, plane)| {
+                for j in 0..n[1] {
+                    for i in 0..n[0] {
+                        let c = [i, j, k];
+                        let lo = mac.face_index(a, c);
+                        let hi = mac.high_face(a, c);
+                        plane[i + n[0] * j] += (u[lo] - u[hi]).to_f64();
+                    }
+                }
+            });
+    }
+
     /// A reproducible stream of numbers uniform in [−0.5, 0.5) (64-bit LCG, top 53 bits).
     fn uniform_in_half(mut seed: u64) -> impl FnMut() -> f64 {
         move || {
@@ -399,6 +518,57 @@ mod tests {
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// The row kernels of the middle product give the face-by-face and cell-by-cell
+    /// definitions bit for bit, on periodic and open axes, in both precisions, with closed
+    /// faces anywhere and axes one cell long.
+    #[test]
+    fn row_gradient_and_divergence_equal_their_definitions_bit_for_bit() {
+        fn check<T: Real>(n: [usize; 3], periodic: [bool; 3], seed: u64) {
+            let mut comp_shape = [n; 3];
+            for a in 0..3 {
+                if !periodic[a] {
+                    comp_shape[a][a] += 1;
+                }
+            }
+            let mac = Mac { n, comp_shape };
+            let mut rnd = uniform_in_half(seed);
+            let cells: usize = n.iter().product();
+            let p: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+            for (a, cs) in comp_shape.iter().enumerate() {
+                let faces: usize = cs.iter().product();
+                let active: Vec<bool> = (0..faces).map(|_| rnd() < 0.3).collect();
+                let u: Vec<T> = (0..faces).map(|_| T::from_f64(rnd())).collect();
+                let (mut g_row, mut g_ref) = (vec![T::ZERO; faces], vec![T::ZERO; faces]);
+                gradient(&mac, a, &active, &p, &mut g_row);
+                gradient_face_by_face(&mac, a, &active, &p, &mut g_ref);
+                let start: Vec<f64> = (0..cells).map(|_| rnd()).collect();
+                let (mut d_row, mut d_ref) = (start.clone(), start);
+                add_divergence(&mac, a, &u, &mut d_row);
+                add_divergence_cell_by_cell(&mac, a, &u, &mut d_ref);
+                for (x, y) in g_row.iter().zip(&g_ref) {
+                    assert_eq!(
+                        x.to_f64().to_bits(),
+                        y.to_f64().to_bits(),
+                        "gradient {n:?} {a}"
+                    );
+                }
+                for (x, y) in d_row.iter().zip(&d_ref) {
+                    assert_eq!(x.to_bits(), y.to_bits(), "divergence {n:?} {a}");
+                }
+            }
+        }
+        for (n, periodic) in [
+            ([5, 4, 3], [true; 3]),
+            ([5, 4, 3], [true, true, false]),
+            ([4, 3, 5], [false, true, false]),
+            ([1, 3, 4], [true, false, true]),
+            ([6, 1, 2], [false, true, true]),
+        ] {
+            check::<f64>(n, periodic, 11);
+            check::<f32>(n, periodic, 12);
         }
     }
 

@@ -262,35 +262,19 @@ impl System {
     /// then a gather).
     fn momentum_packed(&self, a: usize, op: &Stencil, xa: &[f64], p: &[f64], yc: &mut [f64]) {
         let s = self.comp_shape[a];
-        let n = self.n;
-        let periodic = self.periodic[a];
         self.packed[a].par_planes_mut(yc, |k, out| {
             let mut rs = RowScratch::new(s[0]);
-            let mut row = vec![0.0; s[0]];
+            let (mut row, mut dp) = (vec![0.0; s[0]], vec![0.0; s[0]]);
             let mut m = 0;
             for j in 0..s[1] {
                 op.apply_row(xa, j, k, &mut rs, &mut row);
+                schur::pressure_difference_row(self.n, s, a, [j, k], p, &mut dp);
                 let act = &op.active[s[0] * (j + s[1] * k)..s[0] * (j + s[1] * k + 1)];
-                for (i, &ay) in row.iter().enumerate() {
-                    if !act[i] {
-                        continue;
+                for i in 0..s[0] {
+                    if act[i] {
+                        out[m] = row[i] + dp[i];
+                        m += 1;
                     }
-                    let f = [i, j, k];
-                    let hi = if f[a] < n[a] {
-                        p[cell_index(n, f)]
-                    } else {
-                        0.0
-                    };
-                    let mut q = f;
-                    if q[a] == 0 {
-                        // Only reachable on a periodic axis (face 0 of an open axis is closed).
-                        debug_assert!(periodic);
-                        q[a] = n[a] - 1;
-                    } else {
-                        q[a] -= 1;
-                    }
-                    out[m] = ay + (hi - p[cell_index(n, q)]);
-                    m += 1;
                 }
             }
             debug_assert_eq!(m, out.len(), "the compact plane holds its open faces");
@@ -298,20 +282,36 @@ impl System {
     }
 
     /// yp += Gᵀ_a u_a (= −∂u_a/∂x_a) on the fluid cells (compact `yp`, full `ua`); summed
-    /// over the components in order, exactly the MAC divergence of the whole field.
+    /// over the components in order, exactly the MAC divergence of the whole field. Row by
+    /// row: cell (i, j, k) reads faces i and i + 1 of its face row along x, or the same i of
+    /// face rows j, j + 1 (k, k + 1) along y (z); the upper face wraps to 0 on a periodic
+    /// axis (an open axis has n + 1 faces).
     fn add_divergence(&self, a: usize, ua: &[f64], yp: &mut [f64]) {
         let n = self.n;
         let cs = self.comp_shape[a];
-        self.packed[3].map_into(yp, |ci, v| {
-            let c = [ci % n[0], (ci / n[0]) % n[1], ci / (n[0] * n[1])];
-            let lo = c[0] + cs[0] * (c[1] + cs[1] * c[2]);
-            let mut h = c;
-            h[a] += 1;
-            if h[a] == cs[a] {
-                h[a] = 0; // periodic wrap (an open axis has n + 1 faces)
+        let face_row = |j: usize, k: usize| cs[0] * (j + cs[1] * k);
+        self.packed[3].par_rows_mut(yp, |j, k, offsets, values| {
+            let base = n[0] * j;
+            let lo_row = face_row(j, k);
+            // Index step between neighbouring faces along a, and the last face position.
+            let (step, last) = [
+                (1, cs[0] - 1),
+                (cs[0], cs[1] - 1),
+                (cs[0] * cs[1], cs[2] - 1),
+            ][a];
+            let row_pos = [0, j, k][a];
+            for (v, &l) in values.iter_mut().zip(offsets) {
+                let i = l as usize - base;
+                let lo = lo_row + i;
+                let pos = if a == 0 { i } else { row_pos };
+                // The upper face: one step up, or back to face 0 across a periodic end.
+                let hi = if pos == last {
+                    lo - last * step
+                } else {
+                    lo + step
+                };
+                *v += ua[lo] - ua[hi];
             }
-            let hi = h[0] + cs[0] * (h[1] + cs[1] * h[2]);
-            v + (ua[lo] - ua[hi])
         });
     }
 
