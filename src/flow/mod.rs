@@ -9,11 +9,14 @@
 //!   [`effective_transport`] (seed eq. 23–24).
 //! - [`operators`]: the matrix-free 7-point operator both are built from.
 //! - [`multigrid`]: the geometric-aggregation multigrid preconditioner.
+//! - [`jacobi_pair`]: two Jacobi sweeps fused into one pass over memory (its smoother on
+//!   large grids).
 //! - [`schur`]: [`schur::Bfbt`], the BFBt pressure Schur-complement preconditioner.
 //! - [`subvoxel`]: [`SolidSurfaces`], sub-voxel no-slip walls from a packing's analytic
 //!   surfaces (Shortley–Weller wall distances), enabled with [`NativeStokes::with_surfaces`].
 //! - [`compact`]: [`compact::Packed`], compact storage of the Stokes unknowns (open faces,
 //!   fluid cells) for the MINRES vectors.
+//! - [`simd`]: [`simd::with_avx2`], runtime AVX2 dispatch of the hot plane kernels.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`memory`]: [`memory::return_freed_memory`], called after each Stokes and diffusion solve.
 //! - [`params`]: `…Params` / `…Info` structs.
@@ -28,6 +31,7 @@
 
 pub mod compact;
 pub mod diffusion;
+pub mod jacobi_pair;
 pub mod linalg;
 pub mod memory;
 pub mod multigrid;
@@ -35,6 +39,7 @@ pub mod operators;
 pub mod params;
 pub mod real;
 pub mod schur;
+pub mod simd;
 pub mod stokes;
 pub mod subvoxel;
 

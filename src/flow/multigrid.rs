@@ -23,6 +23,7 @@ use super::compact::Packed;
 use super::operators::{RowScratch, Stencil};
 use super::params::MultigridParams;
 use super::real::Real;
+use super::simd::with_avx2;
 use rayon::prelude::*;
 
 /// One coarse level: its operator and the map from the finer level.
@@ -233,27 +234,32 @@ fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T]
     rc.par_chunks_mut(cx * cy)
         .enumerate()
         .for_each(|(kc, plane)| {
-            plane.iter_mut().for_each(|v| *v = T::ZERO);
-            let mut rs = RowScratch::new(nx);
-            let mut row = vec![T::ZERO; nx];
-            for k in (2 * kc)..(2 * kc + 2).min(nz) {
-                for j in 0..ny {
-                    fine.residual_row(x, b, j, k, &mut rs, &mut row);
-                    let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
-                    let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
-                    // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
-                    // changes nothing (a sum started from +0.0 is never −0.0), so the select
-                    // gives the branch's values and lets the loop vectorise.
-                    let keep = |r: T, a: bool| if a { r } else { T::ZERO };
-                    let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
-                    for (o, (r, a)) in out.iter_mut().zip(pairs) {
-                        *o = *o + keep(r[0], a[0]) + keep(r[1], a[1]);
+            with_avx2(
+                #[inline(always)]
+                || {
+                    plane.iter_mut().for_each(|v| *v = T::ZERO);
+                    let mut rs = RowScratch::new(nx);
+                    let mut row = vec![T::ZERO; nx];
+                    for k in (2 * kc)..(2 * kc + 2).min(nz) {
+                        for j in 0..ny {
+                            fine.residual_row(x, b, j, k, &mut rs, &mut row);
+                            let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
+                            let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
+                            // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
+                            // changes nothing (a sum started from +0.0 is never −0.0), so the select
+                            // gives the branch's values and lets the loop vectorise.
+                            let keep = |r: T, a: bool| if a { r } else { T::ZERO };
+                            let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
+                            for (o, (r, a)) in out.iter_mut().zip(pairs) {
+                                *o = *o + keep(r[0], a[0]) + keep(r[1], a[1]);
+                            }
+                            if nx % 2 == 1 {
+                                out[nx / 2] += keep(row[nx - 1], act[nx - 1]);
+                            }
+                        }
                     }
-                    if nx % 2 == 1 {
-                        out[nx / 2] += keep(row[nx - 1], act[nx - 1]);
-                    }
-                }
-            }
+                },
+            )
         });
 }
 
@@ -266,24 +272,29 @@ fn prolong_add<T: Real>(fine: &Stencil, coarse: &Stencil, s: f64, xc: &[T], x: &
     x.par_chunks_mut(nx * ny)
         .enumerate()
         .for_each(|(k, plane)| {
-            for j in 0..ny {
-                let c0 = cx * (j / 2 + cy * (k / 2));
-                let xrow = &xc[c0..c0 + cx];
-                let f0 = nx * (j + ny * k);
-                let act = &fine.active[f0..f0 + nx];
-                let out = &mut plane[nx * j..nx * (j + 1)];
-                // Pairs of children share their coarse value (the same products as per child).
-                let pairs = out.chunks_exact_mut(2).zip(act.chunks_exact(2));
-                for (c, (o, a)) in xrow.iter().zip(pairs) {
-                    let v = s * *c;
-                    o[0] = if a[0] { o[0] + v } else { o[0] };
-                    o[1] = if a[1] { o[1] + v } else { o[1] };
-                }
-                if nx % 2 == 1 {
-                    let v = out[nx - 1] + s * xrow[nx / 2];
-                    out[nx - 1] = if act[nx - 1] { v } else { out[nx - 1] };
-                }
-            }
+            with_avx2(
+                #[inline(always)]
+                || {
+                    for j in 0..ny {
+                        let c0 = cx * (j / 2 + cy * (k / 2));
+                        let xrow = &xc[c0..c0 + cx];
+                        let f0 = nx * (j + ny * k);
+                        let act = &fine.active[f0..f0 + nx];
+                        let out = &mut plane[nx * j..nx * (j + 1)];
+                        // Pairs of children share their coarse value (the same products as per child).
+                        let pairs = out.chunks_exact_mut(2).zip(act.chunks_exact(2));
+                        for (c, (o, a)) in xrow.iter().zip(pairs) {
+                            let v = s * *c;
+                            o[0] = if a[0] { o[0] + v } else { o[0] };
+                            o[1] = if a[1] { o[1] + v } else { o[1] };
+                        }
+                        if nx % 2 == 1 {
+                            let v = out[nx - 1] + s * xrow[nx / 2];
+                            out[nx - 1] = if act[nx - 1] { v } else { out[nx - 1] };
+                        }
+                    }
+                },
+            )
         });
 }
 
@@ -581,6 +592,10 @@ impl Multigrid {
             }
             return;
         }
+        if op.can_fuse_jacobi_pair() {
+            Self::smooth_fused(op, omega, sweeps, from_zero, b, x, t);
+            return;
+        }
         // in_x: whether the current iterate is in x.
         let mut in_x;
         let mut rest = sweeps;
@@ -607,6 +622,40 @@ impl Multigrid {
         }
         if !in_x {
             x.copy_from_slice(t);
+        }
+    }
+
+    /// [`Multigrid::smooth`] on a grid large enough to stream from memory: the sweeps run in
+    /// fused pairs in place ([`Stencil::jacobi_pair_in_place`], two sweeps per pass over
+    /// memory); an odd one runs plainly, first (after the sweep from zero, or copied back
+    /// into `x`). The same sweeps in the same order, so the same values bit for bit.
+    fn smooth_fused<T: Real>(
+        op: &Stencil,
+        omega: f64,
+        sweeps: usize,
+        from_zero: bool,
+        b: &[T],
+        x: &mut [T],
+        t: &mut [T],
+    ) {
+        let mut rest = sweeps;
+        if from_zero {
+            if sweeps % 2 == 0 {
+                op.jacobi_from_zero(omega, b, t);
+                op.jacobi(omega, t, b, x);
+                rest -= 2;
+            } else {
+                op.jacobi_from_zero(omega, b, x);
+                rest -= 1;
+            }
+        } else if sweeps % 2 == 1 {
+            op.jacobi(omega, x, b, t);
+            x.copy_from_slice(t);
+            rest -= 1;
+        }
+        while rest >= 2 {
+            op.jacobi_pair_in_place(omega, x, b);
+            rest -= 2;
         }
     }
 

@@ -24,6 +24,7 @@
 //! fixed order, so results are bit-identical for any thread count.
 
 use super::real::Real;
+use super::simd::with_avx2;
 use rayon::prelude::*;
 
 /// A symmetric 7-point operator `y = diag·x − Σ w·x_neighbour` on a structured grid.
@@ -58,6 +59,17 @@ impl<T: Real> RowScratch<T> {
             zw: vec![0.0; nx],
         }
     }
+}
+
+/// The x values the row kernels of one z-plane read: that plane and the planes above and
+/// below it (wrapped on a periodic axis; `None` beyond a closed end or on an axis one node
+/// long). Usually slices of one grid vector ([`Stencil::planes_of`]); the fused Jacobi pair
+/// passes planes from its own buffers.
+#[derive(Clone, Copy)]
+pub(super) struct Planes<'a, T> {
+    pub cur: &'a [T],
+    pub up: Option<&'a [T]>,
+    pub down: Option<&'a [T]>,
 }
 
 impl Stencil {
@@ -178,15 +190,15 @@ impl Stencil {
     }
 
     /// Start of row (j, k) of the grid.
-    #[inline]
+    #[inline(always)]
     fn row_start(&self, j: usize, k: usize) -> usize {
         self.shape[0] * (j + self.shape[1] * k)
     }
 
     /// The rows above and below position `pos` of `n` along `axis` (y or z): wrapped on a
     /// periodic axis, `None` beyond a closed end.
-    #[inline]
-    fn neighbour_planes(
+    #[inline(always)]
+    pub(super) fn neighbour_planes(
         &self,
         axis: usize,
         pos: usize,
@@ -206,28 +218,55 @@ impl Stencil {
         (up, down)
     }
 
-    /// The y/z neighbour rows of row (j, k) in the order their terms are summed (y up,
-    /// y down, z up, z down), as start indices: the row whose value enters, and the row whose
-    /// stored weight is the coupling (this row's own for an `up` neighbour, the neighbour's
-    /// for a `down` one); `None` for a missing neighbour (closed end, or an axis one node long).
-    fn yz_rows(&self, j: usize, k: usize) -> [Option<(usize, usize)>; 4] {
-        let [_, ny, nz] = self.shape;
-        let base = self.row_start(j, k);
-        let mut rows = [None; 4];
-        for (slot, (axis, pos, n)) in [(1usize, j, ny), (2usize, k, nz)].into_iter().enumerate() {
-            if n == 1 {
-                continue;
-            }
-            let (up, down) = self.neighbour_planes(axis, pos, n);
-            let start = |p: usize| {
-                if axis == 1 {
-                    self.row_start(p, k)
-                } else {
-                    self.row_start(j, p)
-                }
+    /// The z-planes of `x` a row kernel of plane k reads (see [`Planes`]).
+    #[inline(always)]
+    pub(super) fn planes_of<'a, T>(&self, x: &'a [T], k: usize) -> Planes<'a, T> {
+        let [nx, ny, nz] = self.shape;
+        let plane = nx * ny;
+        let at = |p: usize| &x[p * plane..(p + 1) * plane];
+        if nz == 1 {
+            return Planes {
+                cur: at(k),
+                up: None,
+                down: None,
             };
-            rows[2 * slot] = up.map(|p| (start(p), base));
-            rows[2 * slot + 1] = down.map(|p| (start(p), start(p)));
+        }
+        let (up, down) = self.neighbour_planes(2, k, nz);
+        Planes {
+            cur: at(k),
+            up: up.map(at),
+            down: down.map(at),
+        }
+    }
+
+    /// The y/z neighbour rows of row (j, k) in the order their terms are summed (y up,
+    /// y down, z up, z down): the x values of the row that enters (from `planes`), and the
+    /// start of the row whose stored weight is the coupling (this row's own for an `up`
+    /// neighbour, the neighbour's for a `down` one); `None` for a missing neighbour (closed
+    /// end, or an axis one node long).
+    #[inline(always)]
+    fn yz_neighbours<'a, T>(
+        &self,
+        planes: Planes<'a, T>,
+        j: usize,
+        k: usize,
+    ) -> [Option<(&'a [T], usize)>; 4] {
+        let [nx, ny, nz] = self.shape;
+        let base = self.row_start(j, k);
+        let row = |p: &'a [T], jj: usize| &p[nx * jj..nx * (jj + 1)];
+        let mut rows = [None; 4];
+        if ny > 1 {
+            let (up, down) = self.neighbour_planes(1, j, ny);
+            rows[0] = up.map(|jj| (row(planes.cur, jj), base));
+            rows[1] = down.map(|jj| (row(planes.cur, jj), self.row_start(jj, k)));
+        }
+        if nz > 1 {
+            let (_, down) = self.neighbour_planes(2, k, nz);
+            rows[2] = planes.up.map(|p| (row(p, j), base));
+            rows[3] = planes
+                .down
+                .zip(down)
+                .map(|(p, kk)| (row(p, j), self.row_start(j, kk)));
         }
         rows
     }
@@ -238,18 +277,24 @@ impl Stencil {
     /// x above, the periodic x wrap, y up, y down, z up, z down), so the sums are the same
     /// bit for bit; a missing neighbour adds a row of zeros (`RowScratch::zx`/`zw`), which
     /// can only turn a −0.0 sum into +0.0.
-    fn offdiag_row<T: Real>(&self, x: &[T], j: usize, k: usize, rs: &mut RowScratch<T>) {
+    #[inline(always)]
+    fn offdiag_row<T: Real>(
+        &self,
+        planes: Planes<'_, T>,
+        j: usize,
+        k: usize,
+        rs: &mut RowScratch<T>,
+    ) {
         if self.unit_weights {
-            self.offdiag_row_unit(x, j, k, rs);
+            self.offdiag_row_unit(planes, j, k, rs);
             return;
         }
         let nx = self.shape[0];
-        let base = self.row_start(j, k);
-        let rows = self.yz_rows(j, k);
+        let rows = self.yz_neighbours(planes, j, k);
         let RowScratch { off, zx, zw } = rs;
         let nb = |slot: usize| -> (&[T], &[f32]) {
             match rows[slot] {
-                Some((xs, ws)) => (&x[xs..xs + nx], &self.w[1 + slot / 2][ws..ws + nx]),
+                Some((xr, ws)) => (xr, &self.w[1 + slot / 2][ws..ws + nx]),
                 None => (&zx[..nx], &zw[..nx]),
             }
         };
@@ -257,8 +302,9 @@ impl Stencil {
         let (x2, w2) = nb(1);
         let (x3, w3) = nb(2);
         let (x4, w4) = nb(3);
+        let base = self.row_start(j, k);
         let out = &mut off[..nx];
-        let xr = &x[base..base + nx];
+        let xr = &planes.cur[nx * j..nx * (j + 1)];
         let w0 = &self.w[0][base..base + nx];
         // A macro, not a closure: the closure was not inlined, which kept the loop scalar.
         macro_rules! yz {
@@ -298,21 +344,28 @@ impl Stencil {
     /// neighbour adds that neighbour's zero, as its stored weight 0 would, and only the rows
     /// of inactive nodes need masking: the same sums in the same order, bit for bit (a sum
     /// started from 0.0 does not see the sign of a zero term).
-    fn offdiag_row_unit<T: Real>(&self, x: &[T], j: usize, k: usize, rs: &mut RowScratch<T>) {
+    #[inline(always)]
+    fn offdiag_row_unit<T: Real>(
+        &self,
+        planes: Planes<'_, T>,
+        j: usize,
+        k: usize,
+        rs: &mut RowScratch<T>,
+    ) {
         let nx = self.shape[0];
         let base = self.row_start(j, k);
-        let rows = self.yz_rows(j, k);
+        let rows = self.yz_neighbours(planes, j, k);
         let RowScratch { off, zx, .. } = rs;
         let nb = |slot: usize| -> &[T] {
             match rows[slot] {
-                Some((xs, _)) => &x[xs..xs + nx],
+                Some((xr, _)) => xr,
                 None => &zx[..nx],
             }
         };
         let (x1, x2, x3, x4) = (nb(0), nb(1), nb(2), nb(3));
         let out = &mut off[..nx];
         let act = &self.active[base..base + nx];
-        let xr = &x[base..base + nx];
+        let xr = &planes.cur[nx * j..nx * (j + 1)];
         debug_assert!(xr.iter().zip(act).all(|(v, &a)| a || *v == T::ZERO));
         // A macro, not a closure: the closure was not inlined, which kept the loop scalar.
         macro_rules! yz {
@@ -356,11 +409,17 @@ impl Stencil {
             .enumerate()
             .for_each(|(k, plane)| {
                 let mut rs = RowScratch::new(nx);
-                for j in 0..ny {
-                    self.offdiag_row(x, j, k, &mut rs);
-                    let base = self.row_start(j, k);
-                    f(base, &rs.off, &mut plane[j * nx..(j + 1) * nx]);
-                }
+                let planes = self.planes_of(x, k);
+                with_avx2(
+                    #[inline(always)]
+                    || {
+                        for j in 0..ny {
+                            self.offdiag_row(planes, j, k, &mut rs);
+                            let base = self.row_start(j, k);
+                            f(base, &rs.off, &mut plane[j * nx..(j + 1) * nx]);
+                        }
+                    },
+                );
             });
     }
 
@@ -393,6 +452,7 @@ impl Stencil {
     /// The product `A x` of row (j, k) into `out` (length nx): the row kernel of
     /// [`Stencil::apply`] (the same values bit for bit), for fused kernels (the Stokes
     /// operator product, which adds the pressure gradient and compacts in the same pass).
+    #[inline(always)]
     pub(super) fn apply_row<T: Real>(
         &self,
         x: &[T],
@@ -401,7 +461,7 @@ impl Stencil {
         rs: &mut RowScratch<T>,
         out: &mut [T],
     ) {
-        self.offdiag_row(x, j, k, rs);
+        self.offdiag_row(self.planes_of(x, k), j, k, rs);
         let base = self.row_start(j, k);
         let n = out.len();
         let (d, xr, off) = (&self.diag[base..base + n], &x[base..base + n], &rs.off[..n]);
@@ -412,6 +472,7 @@ impl Stencil {
 
     /// The residual `b − A x` of row (j, k) into `out` (length nx): the row kernel of
     /// [`Stencil::residual`], for fused kernels (the multigrid's residual + restriction).
+    #[inline(always)]
     pub(super) fn residual_row<T: Real>(
         &self,
         x: &[T],
@@ -421,7 +482,7 @@ impl Stencil {
         rs: &mut RowScratch<T>,
         out: &mut [T],
     ) {
-        self.offdiag_row(x, j, k, rs);
+        self.offdiag_row(self.planes_of(x, k), j, k, rs);
         let base = self.row_start(j, k);
         let n = out.len();
         let (d, xr, br, off) = (
@@ -438,20 +499,49 @@ impl Stencil {
     /// One damped-Jacobi sweep: `x_new = x + ω D⁻¹ (b − A x)` (inactive nodes keep `b`).
     pub fn jacobi<T: Real>(&self, omega: f64, x: &[T], b: &[T], x_new: &mut [T]) {
         let omega = T::from_f64(omega);
-        self.for_rows(x, x_new, |base, off, xr| {
-            let n = xr.len();
+        let [nx, ny, _] = self.shape;
+        x_new[..self.len()]
+            .par_chunks_mut(nx * ny)
+            .enumerate()
+            .for_each(|(k, out)| {
+                let mut rs = RowScratch::new(nx);
+                with_avx2(
+                    #[inline(always)]
+                    || self.jacobi_plane(omega, self.planes_of(x, k), k, b, out, &mut rs),
+                );
+            });
+    }
+
+    /// The Jacobi sweep of z-plane k into `out` (one plane), reading x from `planes`: the
+    /// kernel of [`Stencil::jacobi`] and of the fused pair (`super::jacobi_pair`), so both
+    /// give the same values bit for bit.
+    #[inline(always)]
+    pub(super) fn jacobi_plane<T: Real>(
+        &self,
+        omega: T,
+        planes: Planes<'_, T>,
+        k: usize,
+        b: &[T],
+        out: &mut [T],
+        rs: &mut RowScratch<T>,
+    ) {
+        let [nx, ny, _] = self.shape;
+        for j in 0..ny {
+            self.offdiag_row(planes, j, k, rs);
+            let base = self.row_start(j, k);
             let (dr, xo, br, act) = (
-                &self.diag[base..base + n],
-                &x[base..base + n],
-                &b[base..base + n],
-                &self.active[base..base + n],
+                &self.diag[base..base + nx],
+                &planes.cur[nx * j..nx * (j + 1)],
+                &b[base..base + nx],
+                &self.active[base..base + nx],
             );
-            for (i, xi) in xr.iter_mut().enumerate() {
+            let off = &rs.off[..nx];
+            for (i, xi) in out[nx * j..nx * (j + 1)].iter_mut().enumerate() {
                 let d = T::from_f32(dr[i]);
                 let v = xo[i] + omega * (br[i] - d * xo[i] + off[i]) / d;
                 *xi = if act[i] { v } else { br[i] };
             }
-        });
+        }
     }
 
     /// The first damped-Jacobi sweep from x = 0, `x_new = ω D⁻¹ b` (inactive nodes take `b`),
@@ -471,10 +561,15 @@ impl Stencil {
                     &self.diag[range.clone()],
                     &self.active[range],
                 );
-                for i in 0..xp.len() {
-                    let v = omega * bp[i] / T::from_f32(dp[i]);
-                    xp[i] = if ap[i] { v } else { bp[i] };
-                }
+                with_avx2(
+                    #[inline(always)]
+                    || {
+                        for i in 0..xp.len() {
+                            let v = omega * bp[i] / T::from_f32(dp[i]);
+                            xp[i] = if ap[i] { v } else { bp[i] };
+                        }
+                    },
+                );
             });
     }
 

@@ -48,6 +48,7 @@ use super::multigrid::{CycleInput, CycleOutput, CycleScratch, Multigrid};
 use super::operators::Stencil;
 use super::params::BfbtParams;
 use super::real::Real;
+use super::simd::with_avx2;
 use rayon::prelude::*;
 
 /// Diagonal shift of the pure-Neumann pressure Laplacian (see the module doc).
@@ -149,6 +150,7 @@ impl Mac {
 /// axis p = 0, so d = 0 − p(low). Closed faces get a value too; callers mask them. Whole
 /// rows at a time, so the loops vectorise: the pressure gradient of the Stokes operator
 /// product (`stokes`) and of BFBt's middle product ([`gradient`]).
+#[inline(always)]
 pub(super) fn pressure_difference_row(
     n: [usize; 3],
     cs: [usize; 3],
@@ -205,16 +207,21 @@ fn gradient<T: Real>(mac: &Mac, a: usize, active: &[bool], p: &[f64], u: &mut [T
     u.par_chunks_mut(cs[0] * cs[1])
         .enumerate()
         .for_each(|(k, plane)| {
-            let mut d = vec![0.0; cs[0]];
-            for j in 0..cs[1] {
-                pressure_difference_row(mac.n, cs, a, [j, k], p, &mut d);
-                let f0 = cs[0] * (j + cs[1] * k);
-                let act = &active[f0..f0 + cs[0]];
-                let out = &mut plane[cs[0] * j..cs[0] * (j + 1)];
-                for i in 0..cs[0] {
-                    out[i] = if act[i] { T::from_f64(d[i]) } else { T::ZERO };
-                }
-            }
+            with_avx2(
+                #[inline(always)]
+                || {
+                    let mut d = vec![0.0; cs[0]];
+                    for j in 0..cs[1] {
+                        pressure_difference_row(mac.n, cs, a, [j, k], p, &mut d);
+                        let f0 = cs[0] * (j + cs[1] * k);
+                        let act = &active[f0..f0 + cs[0]];
+                        let out = &mut plane[cs[0] * j..cs[0] * (j + 1)];
+                        for i in 0..cs[0] {
+                            out[i] = if act[i] { T::from_f64(d[i]) } else { T::ZERO };
+                        }
+                    }
+                },
+            )
         });
 }
 
@@ -228,30 +235,35 @@ fn add_divergence<T: Real>(mac: &Mac, a: usize, u: &[T], out: &mut [f64]) {
     out.par_chunks_mut(n[0] * n[1])
         .enumerate()
         .for_each(|(k, plane)| {
-            for j in 0..n[1] {
-                let o = &mut plane[nx * j..nx * (j + 1)];
-                if a == 0 {
-                    // Cell i: low face i, high face i + 1 (face 0 again on a periodic axis).
-                    let ur = &u[face_row(j, k)..][..cs[0]];
-                    for i in 0..nx - 1 {
-                        o[i] += (ur[i] - ur[i + 1]).to_f64();
+            with_avx2(
+                #[inline(always)]
+                || {
+                    for j in 0..n[1] {
+                        let o = &mut plane[nx * j..nx * (j + 1)];
+                        if a == 0 {
+                            // Cell i: low face i, high face i + 1 (face 0 again on a periodic axis).
+                            let ur = &u[face_row(j, k)..][..cs[0]];
+                            for i in 0..nx - 1 {
+                                o[i] += (ur[i] - ur[i + 1]).to_f64();
+                            }
+                            let last = if cs[0] == nx { ur[0] } else { ur[nx] };
+                            o[nx - 1] += (ur[nx - 1] - last).to_f64();
+                            continue;
+                        }
+                        let (pos, ca) = if a == 1 { (j, cs[1]) } else { (k, cs[2]) };
+                        let up = if pos + 1 == ca { 0 } else { pos + 1 };
+                        let (lo, hi) = if a == 1 {
+                            (face_row(j, k), face_row(up, k))
+                        } else {
+                            (face_row(j, k), face_row(j, up))
+                        };
+                        let (lo, hi) = (&u[lo..][..nx], &u[hi..][..nx]);
+                        for i in 0..nx {
+                            o[i] += (lo[i] - hi[i]).to_f64();
+                        }
                     }
-                    let last = if cs[0] == nx { ur[0] } else { ur[nx] };
-                    o[nx - 1] += (ur[nx - 1] - last).to_f64();
-                    continue;
-                }
-                let (pos, ca) = if a == 1 { (j, cs[1]) } else { (k, cs[2]) };
-                let up = if pos + 1 == ca { 0 } else { pos + 1 };
-                let (lo, hi) = if a == 1 {
-                    (face_row(j, k), face_row(up, k))
-                } else {
-                    (face_row(j, k), face_row(j, up))
-                };
-                let (lo, hi) = (&u[lo..][..nx], &u[hi..][..nx]);
-                for i in 0..nx {
-                    o[i] += (lo[i] - hi[i]).to_f64();
-                }
-            }
+                },
+            )
         });
 }
 

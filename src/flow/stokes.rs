@@ -83,6 +83,7 @@ use super::multigrid::{CycleInput, CycleOutput, CycleScratch, Multigrid};
 use super::operators::{RowScratch, Stencil};
 use super::params::{PressurePreconditioner, StokesParams};
 use super::schur::{self, Bfbt, BfbtWork};
+use super::simd::with_avx2;
 use super::subvoxel::{Crossing, SegmentFrame, SolidSurfaces, SubvoxelInfo};
 use crate::model::{
     BoundaryKind, FlowBoundary, FlowField, FlowRequest, FlowSolveInfo, FlowSolver, VoxelGrid,
@@ -263,21 +264,26 @@ impl System {
     fn momentum_packed(&self, a: usize, op: &Stencil, xa: &[f64], p: &[f64], yc: &mut [f64]) {
         let s = self.comp_shape[a];
         self.packed[a].par_planes_mut(yc, |k, out| {
-            let mut rs = RowScratch::new(s[0]);
-            let (mut row, mut dp) = (vec![0.0; s[0]], vec![0.0; s[0]]);
-            let mut m = 0;
-            for j in 0..s[1] {
-                op.apply_row(xa, j, k, &mut rs, &mut row);
-                schur::pressure_difference_row(self.n, s, a, [j, k], p, &mut dp);
-                let act = &op.active[s[0] * (j + s[1] * k)..s[0] * (j + s[1] * k + 1)];
-                for i in 0..s[0] {
-                    if act[i] {
-                        out[m] = row[i] + dp[i];
-                        m += 1;
+            with_avx2(
+                #[inline(always)]
+                || {
+                    let mut rs = RowScratch::new(s[0]);
+                    let (mut row, mut dp) = (vec![0.0; s[0]], vec![0.0; s[0]]);
+                    let mut m = 0;
+                    for j in 0..s[1] {
+                        op.apply_row(xa, j, k, &mut rs, &mut row);
+                        schur::pressure_difference_row(self.n, s, a, [j, k], p, &mut dp);
+                        let act = &op.active[s[0] * (j + s[1] * k)..s[0] * (j + s[1] * k + 1)];
+                        for i in 0..s[0] {
+                            if act[i] {
+                                out[m] = row[i] + dp[i];
+                                m += 1;
+                            }
+                        }
                     }
-                }
-            }
-            debug_assert_eq!(m, out.len(), "the compact plane holds its open faces");
+                    debug_assert_eq!(m, out.len(), "the compact plane holds its open faces");
+                },
+            )
         });
     }
 
