@@ -40,6 +40,17 @@ impl Stencil {
     /// (inactive nodes take `b`): bit for bit [`Stencil::jacobi`] twice, for any number of
     /// threads. Only for grids where [`Stencil::can_fuse_jacobi_pair`] holds.
     pub fn jacobi_pair_in_place<T: Real>(&self, omega: f64, x: &mut [T], b: &[T]) {
+        self.jacobi_pair(omega, x, b, false);
+    }
+
+    /// The first two sweeps from x = 0 into `x` (whose contents do not matter): bit for bit
+    /// [`Stencil::jacobi_from_zero`], then [`Stencil::jacobi`]. The first sweep is pointwise,
+    /// so no plane of old x is read at all.
+    pub fn jacobi_pair_from_zero<T: Real>(&self, omega: f64, b: &[T], x: &mut [T]) {
+        self.jacobi_pair(omega, x, b, true);
+    }
+
+    fn jacobi_pair<T: Real>(&self, omega: f64, x: &mut [T], b: &[T], from_zero: bool) {
         assert!(
             self.can_fuse_jacobi_pair(),
             "grid too small or thin to fuse"
@@ -48,10 +59,14 @@ impl Stencil {
         let plane = nx * ny;
         let slabs = (nz / MIN_SLAB_PLANES).clamp(2, MAX_SLABS);
         let bounds: Vec<usize> = (0..=slabs).map(|s| s * nz / slabs).collect();
-        // Old x of the planes each slab reads but does not own, before anyone writes.
+        // Old x of the planes each slab reads but does not own, before anyone writes (none
+        // from zero).
         let halos: Vec<Vec<(usize, Vec<T>)>> = (0..slabs)
             .into_par_iter()
             .map(|s| {
+                if from_zero {
+                    return Vec::new();
+                }
                 self.foreign_planes(bounds[s], bounds[s + 1])
                     .into_iter()
                     .map(|p| (p, x[p * plane..(p + 1) * plane].to_vec()))
@@ -71,9 +86,10 @@ impl Stencil {
             .zip(halos)
             .enumerate()
             .for_each(|(s, (own, halo))| {
+                let slab = [bounds[s], bounds[s + 1]];
                 with_avx2(
                     #[inline(always)]
-                    || self.jacobi_pair_slab(omega, [bounds[s], bounds[s + 1]], own, &halo, b),
+                    || self.jacobi_pair_slab(omega, slab, own, &halo, b, from_zero),
                 );
             });
     }
@@ -110,7 +126,8 @@ impl Stencil {
     }
 
     /// One slab `[k0, k1)` of the fused pair: `own` is x of its planes (overwritten with the
-    /// result), `halo` the old x of the foreign planes it reads.
+    /// result), `halo` the old x of the foreign planes it reads; from zero, the first sweep
+    /// reads no x.
     #[inline(always)]
     fn jacobi_pair_slab<T: Real>(
         &self,
@@ -119,6 +136,7 @@ impl Stencil {
         own: &mut [T],
         halo: &[(usize, Vec<T>)],
         b: &[T],
+        from_zero: bool,
     ) {
         let [nx, ny, nz] = self.shape;
         let plane = nx * ny;
@@ -128,25 +146,29 @@ impl Stencil {
         for v in (k0 as isize - 1)..=(k1 as isize) {
             // First sweep of plane v into the ring.
             if let Some(a) = self.actual_plane(v) {
-                let own_x: &[T] = own;
-                let x_plane = |p: usize| -> &[T] {
-                    if (k0..k1).contains(&p) {
-                        &own_x[(p - k0) * plane..(p - k0 + 1) * plane]
-                    } else {
-                        let (_, copy) = halo
-                            .iter()
-                            .find(|(q, _)| *q == p)
-                            .expect("every foreign plane was copied");
-                        copy
-                    }
-                };
-                let (up, down) = self.neighbour_planes(2, a, nz);
-                let planes = Planes {
-                    cur: x_plane(a),
-                    up: up.map(x_plane),
-                    down: down.map(x_plane),
-                };
-                self.jacobi_plane(omega, planes, a, b, &mut ring[slot(v)], &mut rs);
+                if from_zero {
+                    self.jacobi_from_zero_plane(omega, a, b, &mut ring[slot(v)]);
+                } else {
+                    let own_x: &[T] = own;
+                    let x_plane = |p: usize| -> &[T] {
+                        if (k0..k1).contains(&p) {
+                            &own_x[(p - k0) * plane..(p - k0 + 1) * plane]
+                        } else {
+                            let (_, copy) = halo
+                                .iter()
+                                .find(|(q, _)| *q == p)
+                                .expect("every foreign plane was copied");
+                            copy
+                        }
+                    };
+                    let (up, down) = self.neighbour_planes(2, a, nz);
+                    let planes = Planes {
+                        cur: x_plane(a),
+                        up: up.map(x_plane),
+                        down: down.map(x_plane),
+                    };
+                    self.jacobi_plane(omega, planes, a, b, &mut ring[slot(v)], &mut rs);
+                }
             }
             // Second sweep of plane u = v − 1 (own planes only), from the ring, over x.
             let u = v - 1;
@@ -226,13 +248,20 @@ mod tests {
         op.jacobi(0.8, &t, &b, &mut twice);
         let mut fused = x.clone();
         op.jacobi_pair_in_place(0.8, &mut fused, &b);
-        for c in 0..n {
-            assert_eq!(
-                fused[c].to_f64().to_bits(),
-                twice[c].to_f64().to_bits(),
-                "{shape:?} {periodic:?} unit {unit}: node {c}"
-            );
-        }
+        let bits = |v: &[T]| v.iter().map(|x| x.to_f64().to_bits()).collect::<Vec<_>>();
+        assert!(
+            bits(&fused) == bits(&twice),
+            "{shape:?} {periodic:?} unit {unit}: in place"
+        );
+        op.jacobi_from_zero(0.8, &b, &mut t);
+        op.jacobi(0.8, &t, &b, &mut twice);
+        // Whatever x held before does not matter from zero.
+        let mut fused = vec![T::from_f64(7.0); n];
+        op.jacobi_pair_from_zero(0.8, &b, &mut fused);
+        assert!(
+            bits(&fused) == bits(&twice),
+            "{shape:?} {periodic:?} unit {unit}: from zero"
+        );
     }
 
     /// The fused pair equals two sweeps bit for bit: periodic and closed z (slab edges at the

@@ -627,8 +627,9 @@ impl Multigrid {
 
     /// [`Multigrid::smooth`] on a grid large enough to stream from memory: the sweeps run in
     /// fused pairs in place ([`Stencil::jacobi_pair_in_place`], two sweeps per pass over
-    /// memory); an odd one runs plainly, first (after the sweep from zero, or copied back
-    /// into `x`). The same sweeps in the same order, so the same values bit for bit.
+    /// memory; the sweep from zero pairs with the next one); an odd one runs plainly, first
+    /// (the sweep from zero alone, or one sweep copied back into `x`). The same sweeps in the
+    /// same order, so the same values bit for bit.
     fn smooth_fused<T: Real>(
         op: &Stencil,
         omega: f64,
@@ -641,8 +642,7 @@ impl Multigrid {
         let mut rest = sweeps;
         if from_zero {
             if sweeps % 2 == 0 {
-                op.jacobi_from_zero(omega, b, t);
-                op.jacobi(omega, t, b, x);
+                op.jacobi_pair_from_zero(omega, b, x);
                 rest -= 2;
             } else {
                 op.jacobi_from_zero(omega, b, x);

@@ -549,28 +549,40 @@ impl Stencil {
     pub fn jacobi_from_zero<T: Real>(&self, omega: f64, b: &[T], x_new: &mut [T]) {
         let omega = T::from_f64(omega);
         let plane = self.shape[0] * self.shape[1];
-        // Plane slices and an index loop rather than zipped parallel iterators: the loop
-        // then vectorises.
         x_new[..self.len()]
             .par_chunks_mut(plane)
             .enumerate()
             .for_each(|(k, xp)| {
-                let range = k * plane..(k + 1) * plane;
-                let (bp, dp, ap) = (
-                    &b[range.clone()],
-                    &self.diag[range.clone()],
-                    &self.active[range],
-                );
                 with_avx2(
                     #[inline(always)]
-                    || {
-                        for i in 0..xp.len() {
-                            let v = omega * bp[i] / T::from_f32(dp[i]);
-                            xp[i] = if ap[i] { v } else { bp[i] };
-                        }
-                    },
+                    || self.jacobi_from_zero_plane(omega, k, b, xp),
                 );
             });
+    }
+
+    /// The sweep from zero of z-plane k into `out` (one plane): the kernel of
+    /// [`Stencil::jacobi_from_zero`] and of the fused pair from zero (`super::jacobi_pair`).
+    /// Plane slices and an index loop rather than zipped parallel iterators: the loop
+    /// vectorises.
+    #[inline(always)]
+    pub(super) fn jacobi_from_zero_plane<T: Real>(
+        &self,
+        omega: T,
+        k: usize,
+        b: &[T],
+        out: &mut [T],
+    ) {
+        let plane = self.shape[0] * self.shape[1];
+        let range = k * plane..(k + 1) * plane;
+        let (bp, dp, ap) = (
+            &b[range.clone()],
+            &self.diag[range.clone()],
+            &self.active[range],
+        );
+        for i in 0..plane {
+            let v = omega * bp[i] / T::from_f32(dp[i]);
+            out[i] = if ap[i] { v } else { bp[i] };
+        }
     }
 
     /// Set the coupling between node `c` and its `+axis` neighbour (both must be active).
