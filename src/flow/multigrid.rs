@@ -7,7 +7,8 @@
 //! in `f64` and rounded to `f32`; the coarse levels only precondition) — so complicated pore
 //! geometry needs no
 //! re-discretisation: the coarse levels inherit it exactly. Smoothing is damped Jacobi (the
-//! same number of sweeps before and after), the coarsest level is solved by dense Cholesky,
+//! same number of sweeps before and after; on large grids in fused pairs, two sweeps per pass
+//! over memory, [`super::jacobi_pair`]), the coarsest level is solved by dense Cholesky,
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —
 //! what CG and MINRES need from a preconditioner. Every kernel is deterministic in parallel.
 //!
