@@ -189,7 +189,7 @@ impl Stencil {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A reproducible value in [−0.5, 0.5) per index.
@@ -202,7 +202,7 @@ mod tests {
 
     /// A random 7-point operator: about a third of the nodes inactive, stored weights 1 or
     /// 2 between active neighbours (or unit weights derived from the mask), diagonals 6–9.
-    fn random_operator(shape: [usize; 3], periodic: [bool; 3], unit: bool) -> Stencil {
+    pub(crate) fn random_operator(shape: [usize; 3], periodic: [bool; 3], unit: bool) -> Stencil {
         let mut s = Stencil::identity(shape, periodic);
         for c in 0..s.len() {
             s.active[c] = value(c, 1) < 0.2;
@@ -233,16 +233,18 @@ mod tests {
         s
     }
 
+    /// A reproducible vector that is zero on the inactive nodes of `op` (the unit-weight
+    /// kernels' precondition).
+    pub(crate) fn masked<T: Real>(op: &Stencil, seed: u64) -> Vec<T> {
+        (0..op.len())
+            .map(|c| T::from_f64(if op.active[c] { value(c, seed) } else { 0.0 }))
+            .collect()
+    }
+
     fn check<T: Real>(shape: [usize; 3], periodic: [bool; 3], unit: bool) {
         let op = random_operator(shape, periodic, unit);
         let n = op.len();
-        // Zero on inactive nodes, as the unit-weight kernels require.
-        let x: Vec<T> = (0..n)
-            .map(|c| T::from_f64(if op.active[c] { value(c, 4) } else { 0.0 }))
-            .collect();
-        let b: Vec<T> = (0..n)
-            .map(|c| T::from_f64(if op.active[c] { value(c, 5) } else { 0.0 }))
-            .collect();
+        let (x, b): (Vec<T>, Vec<T>) = (masked(&op, 4), masked(&op, 5));
         let (mut t, mut twice) = (vec![T::ZERO; n], vec![T::ZERO; n]);
         op.jacobi(0.8, &x, &b, &mut t);
         op.jacobi(0.8, &t, &b, &mut twice);
@@ -290,24 +292,7 @@ mod tests {
         let shape = [256, 256, 256];
         let op = random_operator(shape, [true; 3], true);
         let n = op.len();
-        let x: Vec<f32> = (0..n)
-            .map(|c| {
-                if op.active[c] {
-                    value(c, 4) as f32
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let b: Vec<f32> = (0..n)
-            .map(|c| {
-                if op.active[c] {
-                    value(c, 5) as f32
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let (x, b): (Vec<f32>, Vec<f32>) = (masked(&op, 4), masked(&op, 5));
         let mut t = vec![0.0f32; n];
         let mut y = x.clone();
         for rep in 0..3 {

@@ -34,41 +34,15 @@ pub fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
 
 #[cfg(test)]
 mod tests {
-    use crate::flow::operators::{RowScratch, Stencil};
+    use crate::flow::jacobi_pair::tests::{masked, random_operator};
+    use crate::flow::operators::RowScratch;
 
     #[test]
     fn with_and_without_avx2_give_the_same_bits() {
         let shape = [37, 20, 9];
-        let mut s = Stencil::identity(shape, [true, false, true]);
-        for c in 0..s.len() {
-            s.active[c] = c % 5 != 2;
-            s.diag[c] = 6.0 + (c % 3) as f32;
-        }
-        for k in 0..shape[2] {
-            for j in 0..shape[1] {
-                for i in 0..shape[0] {
-                    let c = s.index(i, j, k);
-                    for a in 0..3 {
-                        if let Some(q) = s.up_neighbour(a, [i, j, k], c) {
-                            if s.active[c] && s.active[q] {
-                                s.couple(a, c, 1.0 + ((c + a) % 2) as f32);
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let s = random_operator(shape, [true, false, true], false);
         let n = s.len();
-        let x: Vec<f32> = (0..n)
-            .map(|c| {
-                if s.active[c] {
-                    (c as f32 * 0.37).sin()
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        let b: Vec<f32> = (0..n).map(|c| (c as f32 * 0.11).cos()).collect();
+        let (x, b): (Vec<f32>, Vec<f32>) = (masked(&s, 4), masked(&s, 5));
         // Baseline: the plane kernel called here directly (compiled for the baseline target);
         // wide: `Stencil::jacobi`, which runs it inside `with_avx2`.
         let (mut plain, mut wide) = (vec![0.0f32; n], vec![0.0f32; n]);
