@@ -190,10 +190,8 @@ fn coarsen(fine: &Stencil) -> Stencil {
                     if c.w[a][ci] == 0.0 {
                         continue;
                     }
-                    let ok = c.active[ci]
-                        && c.up_neighbour(a, [i, j, k], ci)
-                            .is_some_and(|q| c.active[q])
-                        || c.active[ci] && c.shape[a] == 1 && c.periodic[a];
+                    let q = c.neighbour([i, j, k], a, true);
+                    let ok = c.active[ci] && q.is_some_and(|q| c.active[c.index(q[0], q[1], q[2])]);
                     if !ok {
                         c.w[a][ci] = 0.0;
                     }

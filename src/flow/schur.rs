@@ -252,12 +252,12 @@ fn add_divergence<T: Real>(mac: &Mac, a: usize, u: &[T], out: &mut [f64]) {
                         }
                         let (pos, ca) = if a == 1 { (j, cs[1]) } else { (k, cs[2]) };
                         let up = if pos + 1 == ca { 0 } else { pos + 1 };
-                        let (lo, hi) = if a == 1 {
-                            (face_row(j, k), face_row(up, k))
+                        let hi = if a == 1 {
+                            face_row(up, k)
                         } else {
-                            (face_row(j, k), face_row(j, up))
+                            face_row(j, up)
                         };
-                        let (lo, hi) = (&u[lo..][..nx], &u[hi..][..nx]);
+                        let (lo, hi) = (&u[face_row(j, k)..][..nx], &u[hi..][..nx]);
                         for i in 0..nx {
                             o[i] += (lo[i] - hi[i]).to_f64();
                         }
