@@ -173,6 +173,50 @@ fn results_are_bit_identical_for_1_and_2_threads() {
     }
 }
 
+/// An engine keeping its periodic system solves x, y and z (and a second mask, and an
+/// inlet-outlet request in between) exactly as fresh engines do, and reuses the system only
+/// where it fits.
+#[test]
+fn a_kept_system_gives_the_same_fields_as_a_fresh_one() {
+    let n = 18;
+    let mut g = VoxelGrid::new_pore([n, n + 1, n - 2], 1e-6);
+    let mut s = 11u64;
+    for v in g.solid.iter_mut() {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        *v = (s >> 40) % 100 < 30;
+    }
+    let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
+    // A second mask: one more solid voxel in a fluid one.
+    let mut other = fluid.clone();
+    let first_fluid = other.iter().position(|f| *f).unwrap();
+    other[first_fluid] = false;
+    let kept = NativeStokes::new(StokesParams::default()).keeping_system();
+    let periodic = BoundaryKind::Periodic;
+    let steps = [
+        (&fluid, Axis::X, periodic, false),
+        (&fluid, Axis::Y, periodic, true),
+        (&fluid, Axis::Z, BoundaryKind::InletOutlet, false),
+        (&fluid, Axis::Z, periodic, false),
+        (&fluid, Axis::X, periodic, true),
+        (&other, Axis::X, periodic, false),
+        (&other, Axis::Y, periodic, true),
+    ];
+    for (mask, axis, bc, reuse) in steps {
+        let (f_kept, i_kept) = kept.solve(&request(&g, mask, axis, bc, 2)).unwrap();
+        let fresh = NativeStokes::new(StokesParams::default());
+        let (f_fresh, i_fresh) = fresh.solve(&request(&g, mask, axis, bc, 2)).unwrap();
+        assert_eq!(i_kept.extra["system_reused"], reuse, "{axis} {bc:?}");
+        assert_eq!(i_fresh.extra["system_reused"], false);
+        assert_eq!(i_kept.iterations, i_fresh.iterations, "{axis} {bc:?}");
+        assert!(
+            f_kept == f_fresh,
+            "{axis} {bc:?}: the kept system gave another field"
+        );
+    }
+}
+
 #[test]
 fn bad_requests_are_errors_not_panics() {
     let g = VoxelGrid::new_pore([4, 4, 4], 1e-6);

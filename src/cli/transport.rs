@@ -1,9 +1,10 @@
 //! `calsim transport IMAGE`: transport properties of any 3D image.
 
 use crate::case::FlowEngine;
+use crate::flow::{NativeStokes, StokesParams};
 use crate::io::image::{read_image, ImageOptions};
 use crate::metrics::transport::{transport_direction, FactorFn, TransportOptions};
-use crate::model::{Axis, BoundaryKind, TransportReport};
+use crate::model::{Axis, BoundaryKind, FlowSolver, TransportReport};
 use crate::workflow::engines::{add_effective_transport, factor_fn, flow_solver};
 use crate::{Error, Result};
 use std::collections::BTreeMap;
@@ -77,7 +78,13 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
         threads: args.jobs.max(1),
         ..TransportOptions::default()
     };
-    let solver = flow_solver(args.flow);
+    let solver: Box<dyn FlowSolver> = match args.flow {
+        // Periodic directions of one image share one native system: one setup, not three.
+        FlowEngine::Native if axes.len() > 1 => {
+            Box::new(NativeStokes::new(StokesParams::default()).keeping_system())
+        }
+        engine => flow_solver(engine),
+    };
     let factor: FactorFn<'_> = &factor_fn;
     let mut directions = BTreeMap::new();
     let porosity = grid.porosity();

@@ -28,11 +28,12 @@
 
 use super::linalg::{self, Control};
 use super::multigrid::Multigrid;
-use super::operators::Stencil;
+use super::operators::{grid_neighbour, Stencil};
 use super::params::{DiffusionInfo, DiffusionParams, SideWalls};
 use crate::model::{Axis, VoxelGrid};
 use crate::{Error, Result};
-use std::collections::VecDeque;
+use rayon::prelude::*;
+use std::cell::RefCell;
 use std::time::Instant;
 
 /// Effective transport ratio ε/τ (seed eq. 23–24: D_eff = D ε/τ, κ_eff = κ ε/τ), for either the
@@ -53,6 +54,9 @@ pub fn tortuosity_factor_default(
 }
 
 /// Cells reachable through fluid from the low or the high end plane along `axis`.
+///
+/// A flood fill from every fluid cell of the two end planes; the set reached does not
+/// depend on the visiting order, so a stack of linear indices serves.
 fn connected_to_ends(
     shape: [usize; 3],
     fluid: &[bool],
@@ -61,41 +65,33 @@ fn connected_to_ends(
 ) -> Vec<bool> {
     let idx = |c: [usize; 3]| c[0] + shape[0] * (c[1] + shape[1] * c[2]);
     let mut seen = vec![false; fluid.len()];
-    let mut queue = VecDeque::new();
-    for k in 0..shape[2] {
-        for j in 0..shape[1] {
-            for i in 0..shape[0] {
-                let c = [i, j, k];
-                if (c[axis] == 0 || c[axis] + 1 == shape[axis]) && fluid[idx(c)] && !seen[idx(c)] {
-                    seen[idx(c)] = true;
-                    queue.push_back(c);
+    let mut stack: Vec<usize> = Vec::new();
+    let (b1, b2) = ((axis + 1) % 3, (axis + 2) % 3);
+    for end in [0, shape[axis] - 1] {
+        for u in 0..shape[b1] {
+            for v in 0..shape[b2] {
+                let mut c = [0; 3];
+                (c[axis], c[b1], c[b2]) = (end, u, v);
+                let ci = idx(c);
+                if fluid[ci] && !seen[ci] {
+                    seen[ci] = true;
+                    stack.push(ci);
                 }
             }
         }
     }
-    while let Some(c) = queue.pop_front() {
+    let plane = shape[0] * shape[1];
+    while let Some(ci) = stack.pop() {
+        let c = [ci % shape[0], (ci / shape[0]) % shape[1], ci / plane];
         for b in 0..3 {
             for up in [true, false] {
-                let mut q = c;
-                if up {
-                    if q[b] + 1 < shape[b] {
-                        q[b] += 1;
-                    } else if periodic[b] {
-                        q[b] = 0;
-                    } else {
-                        continue;
-                    }
-                } else if q[b] > 0 {
-                    q[b] -= 1;
-                } else if periodic[b] {
-                    q[b] = shape[b] - 1;
-                } else {
+                let Some(q) = grid_neighbour(shape, periodic, c, b, up) else {
                     continue;
-                }
+                };
                 let qi = idx(q);
                 if fluid[qi] && !seen[qi] {
                     seen[qi] = true;
-                    queue.push_back(q);
+                    stack.push(qi);
                 }
             }
         }
@@ -175,59 +171,70 @@ pub fn effective_diffusivity(
 
     let mut op = Stencil::identity(shape, periodic);
     op.active.copy_from_slice(&active);
+    // One z-plane per task; each cell's sums run in the same order as a serial loop would.
     let mut rhs = vec![0.0; total];
-    for k in 0..shape[2] {
-        for j in 0..shape[1] {
-            for i in 0..shape[0] {
-                let c = [i, j, k];
-                let ci = op.index(i, j, k);
-                if !active[ci] {
-                    continue;
-                }
-                let mut diag = 0.0f64;
-                for b in 0..3 {
-                    for up in [true, false] {
-                        match op.neighbour(c, b, up) {
-                            // Beyond an end plane: fixed concentration at h/2.
-                            None if b == a => {
-                                diag += 2.0 * kd[ci];
-                                if !up {
-                                    rhs[ci] += 2.0 * kd[ci];
+    let plane = shape[0] * shape[1];
+    let [w0, w1, w2] = &mut op.w;
+    op.diag
+        .par_chunks_mut(plane)
+        .zip(w0.par_chunks_mut(plane))
+        .zip(w1.par_chunks_mut(plane))
+        .zip(w2.par_chunks_mut(plane))
+        .zip(rhs.par_chunks_mut(plane))
+        .enumerate()
+        .for_each(|(k, ((((diag_k, w0_k), w1_k), w2_k), rhs_k))| {
+            let mut w_k = [w0_k, w1_k, w2_k];
+            for j in 0..shape[1] {
+                for i in 0..shape[0] {
+                    let c = [i, j, k];
+                    let local = i + shape[0] * j;
+                    let ci = local + plane * k;
+                    if !active[ci] {
+                        continue;
+                    }
+                    let mut diag = 0.0f64;
+                    for (b, w_b) in w_k.iter_mut().enumerate() {
+                        for up in [true, false] {
+                            match grid_neighbour(shape, periodic, c, b, up) {
+                                // Beyond an end plane: fixed concentration at h/2.
+                                None if b == a => {
+                                    diag += 2.0 * kd[ci];
+                                    if !up {
+                                        rhs_k[local] += 2.0 * kd[ci];
+                                    }
                                 }
-                            }
-                            None => {}
-                            Some(q) => {
-                                let qi = op.index(q[0], q[1], q[2]);
-                                if qi != ci && active[qi] {
-                                    let wv = harmonic(kd[ci], kd[qi]);
-                                    diag += wv;
-                                    if up {
-                                        op.w[b][ci] = wv as f32;
+                                None => {}
+                                Some(q) => {
+                                    let qi = q[0] + shape[0] * (q[1] + shape[1] * q[2]);
+                                    if qi != ci && active[qi] {
+                                        let wv = harmonic(kd[ci], kd[qi]);
+                                        diag += wv;
+                                        if up {
+                                            w_b[local] = wv as f32;
+                                        }
                                     }
                                 }
                             }
                         }
                     }
+                    diag_k[local] = diag as f32;
                 }
-                op.diag[ci] = diag as f32;
             }
-        }
-    }
+        });
     let n_a = shape[a];
     let section = (total / n_a) as f64;
+    // The active cells of one end layer, in increasing index order (the flux sums below
+    // add them in that order).
     let layer_cells = |layer: usize| -> Vec<usize> {
-        let mut v = Vec::new();
-        for k in 0..shape[2] {
-            for j in 0..shape[1] {
-                for i in 0..shape[0] {
-                    let c = [i, j, k];
-                    let ci = i + shape[0] * (j + shape[1] * k);
-                    if c[a] == layer && active[ci] {
-                        v.push(ci);
-                    }
-                }
-            }
-        }
+        let stride = [1, shape[0], plane][a];
+        let (b1, b2) = ((a + 1) % 3, (a + 2) % 3);
+        let stride_of = |b: usize| [1, shape[0], plane][b];
+        let mut v: Vec<usize> = (0..shape[b1])
+            .flat_map(|u| (0..shape[b2]).map(move |w| u * stride_of(b1) + w * stride_of(b2)))
+            .map(|c| c + layer * stride)
+            .filter(|&c| active[c])
+            .collect();
+        v.sort_unstable();
         v
     };
     let inlet = layer_cells(0);
@@ -266,9 +273,11 @@ pub fn effective_diffusivity(
     let mut last = f64::NAN;
     let mut converged = false;
     let check = params.check_every.max(1);
+    // One set of cycle buffers for every CG iteration (fresh ones would cost page faults).
+    let scratch = RefCell::new(super::multigrid::CycleScratch::default());
     let info = linalg::pcg(
         |x, y| op.apply(x, y),
-        |r, z| mg.precondition(r, z),
+        |r, z| mg.precondition_with(r, z, &mut scratch.borrow_mut()),
         &rhs,
         &mut c,
         params.max_iterations,

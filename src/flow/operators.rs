@@ -43,6 +43,37 @@ pub struct Stencil {
     pub unit_weights: bool,
 }
 
+/// The neighbour of node `ijk` of a grid of `shape` one step along `axis` in direction `up`
+/// (wrapping on a `periodic` axis), or `None` beyond a closed end: [`Stencil::neighbour`]
+/// without a stencil, for code that assembles one.
+#[inline]
+pub fn grid_neighbour(
+    shape: [usize; 3],
+    periodic: [bool; 3],
+    ijk: [usize; 3],
+    axis: usize,
+    up: bool,
+) -> Option<[usize; 3]> {
+    let n = shape[axis];
+    let mut q = ijk;
+    if up {
+        if ijk[axis] + 1 < n {
+            q[axis] += 1;
+        } else if periodic[axis] {
+            q[axis] = 0;
+        } else {
+            return None;
+        }
+    } else if ijk[axis] > 0 {
+        q[axis] -= 1;
+    } else if periodic[axis] {
+        q[axis] = n - 1;
+    } else {
+        return None;
+    }
+    Some(q)
+}
+
 /// Per-thread row buffers of the stencil kernels: the off-diagonal sums of one row and a
 /// row of zeros standing in for a missing neighbour row.
 pub(super) struct RowScratch<T> {
@@ -169,24 +200,7 @@ impl Stencil {
     /// (wrapping on a periodic axis), or `None` beyond a closed end.
     #[inline]
     pub fn neighbour(&self, ijk: [usize; 3], axis: usize, up: bool) -> Option<[usize; 3]> {
-        let n = self.shape[axis];
-        let mut q = ijk;
-        if up {
-            if ijk[axis] + 1 < n {
-                q[axis] += 1;
-            } else if self.periodic[axis] {
-                q[axis] = 0;
-            } else {
-                return None;
-            }
-        } else if ijk[axis] > 0 {
-            q[axis] -= 1;
-        } else if self.periodic[axis] {
-            q[axis] = n - 1;
-        } else {
-            return None;
-        }
-        Some(q)
+        grid_neighbour(self.shape, self.periodic, ijk, axis, up)
     }
 
     /// Start of row (j, k) of the grid.

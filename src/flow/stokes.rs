@@ -58,6 +58,12 @@
 //! direction and U, as in the OpenFOAM engine, the mean velocity over the fluid cells
 //! (periodic; OpenFOAM's `meanVelocityForce` Ubar) or the inlet velocity (inlet-outlet).
 //!
+//! An engine made with [`NativeStokes::keeping_system`] keeps each periodic system after its
+//! solve: a periodic system depends on the flow direction only through its right-hand side,
+//! so the next direction of the same fluid mask reuses the operators, the hierarchies and
+//! BFBt (`calsim transport` over several axes: one setup instead of three, the same results
+//! bit for bit).
+//!
 //! # Boundary conditions
 //!
 //! - `Periodic`: all axes periodic, mean body force along the flow direction; the reported
@@ -94,11 +100,48 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// The native voxel Stokes engine.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Default)]
 pub struct NativeStokes {
     params: StokesParams,
     /// Analytic solid surfaces for sub-voxel walls ([`super::subvoxel`]); `None`: staircase.
     surfaces: Option<Arc<SolidSurfaces>>,
+    /// Keep the last periodic system for the next request ([`NativeStokes::keeping_system`]).
+    keep_system: bool,
+    /// The kept system; `None` until a periodic solve with `keep_system` ran.
+    kept: Mutex<Option<KeptSystem>>,
+}
+
+impl Clone for NativeStokes {
+    /// The same settings; the clone keeps no system yet.
+    fn clone(&self) -> Self {
+        NativeStokes {
+            params: self.params.clone(),
+            surfaces: self.surfaces.clone(),
+            keep_system: self.keep_system,
+            kept: Mutex::new(None),
+        }
+    }
+}
+
+/// A periodic system with what it was built from. A periodic system depends on the flow
+/// direction only through its right-hand side (the unit body force on the open faces of the
+/// flow component), so the next direction of the same pore space reuses the operators, the
+/// multigrid hierarchies and BFBt, and only rewrites that.
+struct KeptSystem {
+    /// The request's fluid mask the system was built from.
+    fluid: Vec<bool>,
+    shape: [usize; 3],
+    sys: System,
+    subvoxel: Option<SubvoxelInfo>,
+}
+
+impl std::fmt::Debug for KeptSystem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("KeptSystem")
+            .field("shape", &self.shape)
+            .field("unknowns", &self.sys.coff[4])
+            .finish_non_exhaustive()
+    }
 }
 
 impl NativeStokes {
@@ -107,7 +150,19 @@ impl NativeStokes {
         NativeStokes {
             params,
             surfaces: None,
+            keep_system: false,
+            kept: Mutex::new(None),
         }
+    }
+
+    /// The same engine keeping each periodic system after its solve, so that a following
+    /// periodic request on the same fluid mask (another direction of the same image) skips
+    /// the setup: the same results bit for bit, one setup instead of three for x, y and z. The
+    /// kept system holds its memory (about half of a solve's peak) until the next request
+    /// that cannot use it, or until the engine is dropped.
+    pub fn keeping_system(mut self) -> Self {
+        self.keep_system = true;
+        self
     }
 
     /// The same engine with sub-voxel no-slip walls from `surfaces` ([`super::subvoxel`]),
@@ -135,10 +190,29 @@ impl FlowSolver for NativeStokes {
 
     fn solve(&self, request: &FlowRequest<'_>) -> Result<(FlowField, FlowSolveInfo)> {
         let threads = request.threads.max(1);
-        let solved = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
-            Ok(pool) => pool.install(|| solve_stokes(request, &self.params, self.surfaces())),
-            Err(_) => solve_stokes(request, &self.params, self.surfaces()),
+        // Only an engine keeping its system serialises its solves on the lock.
+        let mut unkept = None;
+        let mut guard = self
+            .keep_system
+            .then(|| self.kept.lock().unwrap_or_else(|e| e.into_inner()));
+        let kept: &mut Option<KeptSystem> = match guard.as_mut() {
+            Some(g) => g,
+            None => &mut unkept,
         };
+        let solve = |kept: &mut Option<KeptSystem>| {
+            solve_stokes(
+                request,
+                &self.params,
+                self.surfaces(),
+                self.keep_system,
+                kept,
+            )
+        };
+        let solved = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+            Ok(pool) => pool.install(move || solve(kept)),
+            Err(_) => solve(kept),
+        };
+        drop(guard);
         // The system and its hierarchies are gone: give their freed pages back before the
         // next solve (see `super::memory`).
         super::memory::return_freed_memory();
@@ -397,6 +471,16 @@ impl System {
         });
         self.packed = packed;
         self.coff = coff;
+    }
+
+    /// Make a packed periodic system drive the flow along `flow`: the right-hand side that
+    /// [`build_system`] gives a periodic system, a unit body force on every open face of the
+    /// flow component and zero elsewhere (compact layout).
+    fn drive_periodic(&mut self, flow: usize) {
+        for b in 0..4 {
+            let v = if b == flow { 1.0 } else { 0.0 };
+            self.rhs[self.coff[b]..self.coff[b + 1]].fill(v);
+        }
     }
 
     /// The full-grid saddle-point vector (layout `offset`) of a compact one.
@@ -866,10 +950,15 @@ fn validate(request: &FlowRequest<'_>) -> Result<()> {
     Ok(())
 }
 
+/// Solve one request. `kept` is the engine's kept system: used when it fits the request,
+/// replaced by this request's system when `keep` is set and the boundary is periodic, and
+/// emptied otherwise.
 fn solve_stokes(
     request: &FlowRequest<'_>,
     params: &StokesParams,
     surfaces: Option<&SolidSurfaces>,
+    keep: bool,
+    kept: &mut Option<KeptSystem>,
 ) -> Result<(FlowField, FlowSolveInfo)> {
     validate(request)?;
     if let Some(s) = surfaces {
@@ -895,16 +984,65 @@ fn solve_stokes(
     } else {
         0
     };
-    let (sys, subvoxel) = build_system(
-        request.fluid,
-        grid.shape,
-        flow,
-        request.boundary,
-        reservoir,
-        params,
-        surfaces,
-    );
-    let setup_s = t0.elapsed().as_secs_f64();
+    let periodic_drive = request.boundary == BoundaryKind::Periodic;
+    let fits = |k: &KeptSystem| {
+        periodic_drive && k.shape == grid.shape && k.fluid.as_slice() == request.fluid
+    };
+    let reused = kept.as_ref().is_some_and(fits);
+    if !reused {
+        // Free the old system before building the new one.
+        *kept = None;
+        let (sys, subvoxel) = build_system(
+            request.fluid,
+            grid.shape,
+            flow,
+            request.boundary,
+            reservoir,
+            params,
+            surfaces,
+        );
+        *kept = Some(KeptSystem {
+            fluid: if keep && periodic_drive {
+                request.fluid.to_vec()
+            } else {
+                Vec::new()
+            },
+            shape: grid.shape,
+            sys,
+            subvoxel,
+        });
+    }
+    let solved = {
+        let k = kept.as_mut().expect("a system was kept or built above");
+        if reused {
+            k.sys.drive_periodic(flow);
+        }
+        let setup_s = t0.elapsed().as_secs_f64();
+        solve_system(request, params, &k.sys, &k.subvoxel, t0, setup_s, reused)
+    };
+    if !(keep && periodic_drive) {
+        *kept = None;
+    }
+    solved
+}
+
+/// MINRES on a built system, then the field in SI units and the solve record.
+fn solve_system(
+    request: &FlowRequest<'_>,
+    params: &StokesParams,
+    sys: &System,
+    subvoxel: &Option<SubvoxelInfo>,
+    t0: Instant,
+    setup_s: f64,
+    reused: bool,
+) -> Result<(FlowField, FlowSolveInfo)> {
+    let grid = request.grid;
+    let flow = request.direction.index();
+    let reservoir = if request.boundary == BoundaryKind::InletOutlet {
+        request.reservoir_voxels
+    } else {
+        0
+    };
 
     let nf = grid.shape[flow];
     let (lo_layer, hi_layer) = (
@@ -915,11 +1053,11 @@ fn solve_stokes(
     // The permeability estimate in lattice units, for the change criterion.
     let estimate = |x: &[f64]| -> f64 {
         match request.boundary {
-            BoundaryKind::Periodic => lattice_superficial(&sys, flow, x),
+            BoundaryKind::Periodic => lattice_superficial(sys, flow, x),
             BoundaryKind::InletOutlet => {
                 let p = &x[po..];
-                let dp = layer_pressure(&sys, flow, lo_layer, p)
-                    - layer_pressure(&sys, flow, hi_layer, p);
+                let dp =
+                    layer_pressure(sys, flow, lo_layer, p) - layer_pressure(sys, flow, hi_layer, p);
                 if dp != 0.0 {
                     1.0 / dp
                 } else {
@@ -949,7 +1087,7 @@ fn solve_stokes(
                 return Control::Continue;
             }
             // Candidate: confirm with the true residual ‖b − K x‖/‖b‖ (one extra product).
-            let true_rel = true_residual(&sys, xk);
+            let true_rel = true_residual(sys, xk);
             if true_rel < params.tolerance {
                 converged = true;
                 Control::Stop
@@ -958,7 +1096,7 @@ fn solve_stokes(
             }
         },
     );
-    let true_rel = true_residual(&sys, &x);
+    let true_rel = true_residual(sys, &x);
     // MINRES also stops when its Krylov space is exhausted (β = 0: the exact solution, e.g.
     // a straight duct in 1–2 iterations), possibly before the first check.
     if !converged && info.stopped && true_rel < params.tolerance {
@@ -976,7 +1114,7 @@ fn solve_stokes(
         BoundaryKind::Periodic => target_u * fluid_fraction,
         BoundaryKind::InletOutlet => target_u,
     };
-    let u_lat = lattice_superficial(&sys, flow, &x);
+    let u_lat = lattice_superficial(sys, flow, &x);
     let (vel_scale, p_scale, boundary) = match request.boundary {
         BoundaryKind::Periodic => {
             if u_lat.is_nan() || u_lat <= 0.0 || !u_lat.is_finite() {
@@ -1000,8 +1138,8 @@ fn solve_stokes(
         BoundaryKind::InletOutlet => {
             let ps = mu * target_us / h;
             let p = &x[po..];
-            let dp = (layer_pressure(&sys, flow, lo_layer, p)
-                - layer_pressure(&sys, flow, hi_layer, p))
+            let dp = (layer_pressure(sys, flow, lo_layer, p)
+                - layer_pressure(sys, flow, hi_layer, p))
                 * ps;
             (
                 target_us,
@@ -1116,6 +1254,7 @@ fn solve_stokes(
     }
     extra.insert("multigrid_levels".into(), (sys.mg[0].depth() as u64).into());
     extra.insert("setup_s".into(), setup_s.into());
+    extra.insert("system_reused".into(), reused.into());
     extra.insert(
         "minres_relative_residual".into(),
         info.relative_residual.into(),
