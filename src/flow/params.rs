@@ -61,7 +61,8 @@ pub struct StokesParams {
     pub tolerance: f64,
     /// MINRES iterations before giving up (reported as `converged = false`, not an error).
     pub max_iterations: usize,
-    /// Iterations between two permeability-change checks.
+    /// The permeability change of the stop criterion is taken over this many iterations
+    /// (and checked every iteration near convergence, see [`super::stokes`]).
     pub check_every: usize,
     /// Wall coefficient for a tangential velocity neighbour that is closed because exactly one
     /// of its two cells is solid (an edge of the solid). 1 (zero velocity at distance h, the

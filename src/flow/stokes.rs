@@ -77,10 +77,14 @@
 //!
 //! # Stop criterion
 //!
-//! Every [`StokesParams::check_every`] iterations: the relative change of the permeability
-//! estimate since the previous check below [`StokesParams::tolerance`] AND the true relative
-//! residual ‖b − K x‖/‖b‖ of the whole saddle-point system below the same tolerance (it is
-//! evaluated only once MINRES' cheap preconditioned-norm estimate is within 10× of it). Not converging within
+//! At the first iteration where both hold: the relative change of the permeability estimate
+//! over the last [`StokesParams::check_every`] iterations is below [`StokesParams::tolerance`],
+//! AND the true relative residual ‖b − K x‖/‖b‖ of the whole saddle-point system is below the
+//! same tolerance. Both are looked at only near convergence, where MINRES' cheap
+//! preconditioned-norm estimate is within 100× of the tolerance. The true residual costs one
+//! operator product, so it is evaluated only where it is predicted to pass: where the estimate
+//! times the ratio true / estimate of the last evaluation is below 1.25 × the tolerance (the
+//! first evaluation once the estimate is within 10× of it). Not converging within
 //! [`StokesParams::max_iterations`] is reported as `converged = false`.
 
 use super::compact::Packed;
@@ -1067,9 +1071,18 @@ fn solve_system(
         }
     };
     let mut x = vec![0.0; sys.coff[4]];
-    let mut last_k = f64::NAN;
     let mut converged = false;
-    let check = params.check_every.max(1);
+    let window = params.check_every.max(1);
+    let tol = params.tolerance;
+    // The estimates of the last `window` + 1 iterations (only tracked near convergence).
+    let mut recent: std::collections::VecDeque<(usize, f64)> = std::collections::VecDeque::new();
+    // Predicted ratio of the true residual to MINRES' estimate: 0.1 until a true residual
+    // has been evaluated (the first one once the estimate is below 10 × tol), then the ratio
+    // last seen, so that the extra operator product is spent only where it can pass. The
+    // ratio scatters by ±10 % from one iteration to the next (1.7–2.1 at 128³), hence the
+    // margin: evaluate where the prediction is below 1.25 × tol.
+    let mut ratio = 0.1;
+    const PREDICTION_MARGIN: f64 = 1.25;
     let info = linalg::minres(
         |v, y| sys.apply(v, y),
         |r, z| sys.precondition(r, z),
@@ -1077,21 +1090,34 @@ fn solve_system(
         &mut x,
         params.max_iterations,
         |it, xk, rel| {
-            if it % check != 0 {
+            if rel >= 100.0 * tol {
+                recent.clear();
                 return Control::Continue;
             }
-            let k = estimate(xk);
-            let change = ((k - last_k) / k).abs();
-            last_k = k;
-            if change.is_nan() || change >= params.tolerance || rel >= 10.0 * params.tolerance {
+            recent.push_back((it, estimate(xk)));
+            if recent.len() > window + 1 {
+                recent.pop_front();
+            }
+            let (Some(&(it0, k0)), Some(&(_, k))) = (recent.front(), recent.back()) else {
+                return Control::Continue;
+            };
+            let change = ((k - k0) / k).abs();
+            if it0 + window != it
+                || change.is_nan()
+                || change >= tol
+                || rel * ratio >= PREDICTION_MARGIN * tol
+            {
                 return Control::Continue;
             }
             // Candidate: confirm with the true residual ‖b − K x‖/‖b‖ (one extra product).
             let true_rel = true_residual(sys, xk);
-            if true_rel < params.tolerance {
+            if true_rel < tol {
                 converged = true;
                 Control::Stop
             } else {
+                if rel > 0.0 {
+                    ratio = true_rel / rel;
+                }
                 Control::Continue
             }
         },
