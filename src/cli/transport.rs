@@ -3,7 +3,9 @@
 use crate::case::FlowEngine;
 use crate::flow::{NativeStokes, StokesParams};
 use crate::io::image::{read_image, ImageOptions};
-use crate::metrics::transport::{transport_direction, FactorFn, TransportOptions};
+use crate::metrics::transport::{
+    percolating_masks, transport_direction_on, FactorFn, TransportOptions,
+};
 use crate::model::{Axis, BoundaryKind, FlowSolver, TransportReport};
 use crate::workflow::engines::{add_effective_transport, factor_fn, flow_solver};
 use crate::{Error, Result};
@@ -88,12 +90,13 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
     let factor: FactorFn<'_> = &factor_fn;
     let mut directions = BTreeMap::new();
     let porosity = grid.porosity();
-    for axis in axes {
+    for (axis, fluid) in axes.into_iter().zip(percolating_masks(&grid, &topts)) {
         let mut o = topts.clone();
         if let Some(w) = &workdir {
             o.workdir = Some(w.join(axis.name()));
         }
-        let (mut t, field) = transport_direction(&grid, axis, &o, solver.as_ref(), Some(factor))?;
+        let (mut t, field) =
+            transport_direction_on(&grid, &fluid, axis, &o, solver.as_ref(), Some(factor))?;
         add_effective_transport(&mut t, porosity);
         if let Some(dir) = &args.vtk {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;

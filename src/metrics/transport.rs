@@ -3,7 +3,8 @@
 //!
 //! Per direction: keep the pore voxels that percolate along it
 //! ([`crate::pore::connected_fluid`]; lateral sides periodic, the flow axis periodic
-//! for [`BoundaryKind::Periodic`]), solve with the given [`FlowSolver`], then
+//! for [`BoundaryKind::Periodic`]; [`percolating_masks`] finds them for several directions
+//! with one flood fill per periodicity), solve with the given [`FlowSolver`], then
 //! compute the Darcy permeability (seed eq. 22), the streamline tortuosity
 //! (seed eq. 21) and the hydraulic tortuosity from the field, the same way for
 //! every engine. A direction with no percolating path gets permeability 0 and no
@@ -91,12 +92,12 @@ pub fn transport_image(
     factor: Option<FactorFn<'_>>,
 ) -> crate::Result<TransportReport> {
     let mut directions = BTreeMap::new();
-    for &axis in &opts.axes {
+    for (&axis, fluid) in opts.axes.iter().zip(percolating_masks(grid, opts)) {
         let per_axis = TransportOptions {
             workdir: opts.workdir.as_ref().map(|w| w.join(axis.name())),
             ..opts.clone()
         };
-        let (t, _) = transport_direction(grid, axis, &per_axis, solver, factor)?;
+        let (t, _) = transport_direction_on(grid, &fluid, axis, &per_axis, solver, factor)?;
         directions.insert(axis.name().to_string(), t);
     }
     Ok(TransportReport {
@@ -115,6 +116,29 @@ pub fn solve_periodicity(axis: Axis, boundary: BoundaryKind) -> [bool; 3] {
     p
 }
 
+/// The percolating pore masks of `grid` along each axis of `opts.axes` (in that order), as
+/// [`transport_direction`] finds them: one flood fill per distinct solve periodicity
+/// ([`crate::pore::connected_fluid_axes`]), so all-periodic directions share one.
+pub fn percolating_masks(grid: &VoxelGrid, opts: &TransportOptions) -> Vec<Vec<bool>> {
+    let periodicity = |a: Axis| solve_periodicity(a, opts.boundary[a.index()]);
+    let mut masks: Vec<Option<Vec<bool>>> = vec![None; opts.axes.len()];
+    for (i, &axis) in opts.axes.iter().enumerate() {
+        if masks[i].is_some() {
+            continue;
+        }
+        let p = periodicity(axis);
+        let group: Vec<usize> = (i..opts.axes.len())
+            .filter(|&j| masks[j].is_none() && periodicity(opts.axes[j]) == p)
+            .collect();
+        let axes: Vec<Axis> = group.iter().map(|&j| opts.axes[j]).collect();
+        let found = crate::pore::connected_fluid_axes(grid, &axes, p);
+        for (j, m) in group.into_iter().zip(found) {
+            masks[j] = Some(m);
+        }
+    }
+    masks.into_iter().flatten().collect()
+}
+
 /// One direction: the transport record and the solved field (None when nothing
 /// percolates). `opts.workdir` is this direction's item directory.
 pub fn transport_direction(
@@ -124,9 +148,22 @@ pub fn transport_direction(
     solver: &dyn FlowSolver,
     factor: Option<FactorFn<'_>>,
 ) -> crate::Result<(DirectionTransport, Option<FlowField>)> {
-    let boundary = opts.boundary[axis.index()];
-    let periodic = solve_periodicity(axis, boundary);
+    let periodic = solve_periodicity(axis, opts.boundary[axis.index()]);
     let fluid = crate::pore::connected_fluid(grid, axis, periodic);
+    transport_direction_on(grid, &fluid, axis, opts, solver, factor)
+}
+
+/// [`transport_direction`] on the given percolating mask `fluid` of `grid` along `axis`
+/// (from [`percolating_masks`] or [`crate::pore::connected_fluid`]).
+pub fn transport_direction_on(
+    grid: &VoxelGrid,
+    fluid: &[bool],
+    axis: Axis,
+    opts: &TransportOptions,
+    solver: &dyn FlowSolver,
+    factor: Option<FactorFn<'_>>,
+) -> crate::Result<(DirectionTransport, Option<FlowField>)> {
+    let boundary = opts.boundary[axis.index()];
     let n_fluid = fluid.iter().filter(|v| **v).count();
     let connected = if grid.is_empty() {
         0.0
@@ -160,7 +197,7 @@ pub fn transport_direction(
     }
     let request = FlowRequest {
         grid,
-        fluid: &fluid,
+        fluid,
         direction: axis,
         boundary,
         reservoir_voxels: opts.reservoir_voxels,
@@ -195,7 +232,7 @@ pub fn transport_direction(
     }
     let mut tau_f = None;
     if let Some(f) = factor {
-        let (tau, iters, conv) = f(grid, &fluid, axis)?;
+        let (tau, iters, conv) = f(grid, fluid, axis)?;
         tau_f = finite(tau);
         extra.insert("tortuosity_factor_iterations".into(), json!(iters));
         extra.insert("tortuosity_factor_converged".into(), json!(conv));

@@ -2,7 +2,10 @@
 //! dead-end clusters that do not percolate are removed).
 //!
 //! Components are found by a flood fill with 6-connectivity; an axis marked
-//! periodic wraps. Percolation along the flow axis:
+//! periodic wraps. [`connected_fluid_axes`] answers several axes of one periodicity with one
+//! fill (the components are the same, only which of them percolate differs).
+//!
+//! Percolation along the flow axis:
 //!
 //! - non-periodic flow axis: the component touches both the first and the last
 //!   layer;
@@ -15,16 +18,31 @@ use crate::model::{Axis, VoxelGrid};
 
 /// Mask (x fastest, like `grid.solid`) of the pore voxels that percolate along `axis`.
 pub fn connected_fluid(grid: &VoxelGrid, axis: Axis, periodic: [bool; 3]) -> Vec<bool> {
+    connected_fluid_axes(grid, &[axis], periodic)
+        .pop()
+        .expect("one mask per axis")
+}
+
+/// [`connected_fluid`] for several axes of one periodicity in one flood fill (the
+/// components do not depend on the axis, only which of them percolate): one mask per entry
+/// of `axes`, each equal to `connected_fluid(grid, axis, periodic)`.
+pub fn connected_fluid_axes(
+    grid: &VoxelGrid,
+    axes: &[Axis],
+    periodic: [bool; 3],
+) -> Vec<Vec<bool>> {
     let n = grid.shape;
     let len = grid.len();
-    let a = axis.index();
+    let tracked: Vec<usize> = axes.iter().map(|a| a.index()).collect();
     const UNSEEN: u32 = u32::MAX;
     let mut label = vec![UNSEEN; len];
-    let mut shift = vec![0i32; len];
-    let mut keep = vec![false; len];
+    // Wrap count of each voxel along each tracked axis (relative to its component's start).
+    let mut shift = vec![0i32; len * tracked.len()];
+    let mut keep = vec![vec![false; len]; tracked.len()];
     let mut stack: Vec<usize> = Vec::new();
     let mut members: Vec<usize> = Vec::new();
     let mut next_label = 0u32;
+    let m = tracked.len();
     for startv in 0..len {
         if grid.solid[startv] || label[startv] != UNSEEN {
             continue;
@@ -32,27 +50,29 @@ pub fn connected_fluid(grid: &VoxelGrid, axis: Axis, periodic: [bool; 3]) -> Vec
         let lab = next_label;
         next_label += 1;
         label[startv] = lab;
-        shift[startv] = 0;
         stack.clear();
         members.clear();
         stack.push(startv);
-        let (mut low, mut high, mut wraps) = (false, false, false);
+        let (mut low, mut high, mut wraps) = (vec![false; m], vec![false; m], vec![false; m]);
         while let Some(v) = stack.pop() {
             members.push(v);
             let c = grid.coords(v);
-            low |= c[a] == 0;
-            high |= c[a] + 1 == n[a];
+            for (t, &a) in tracked.iter().enumerate() {
+                low[t] |= c[a] == 0;
+                high[t] |= c[a] + 1 == n[a];
+            }
             for b in 0..3 {
                 for up in [false, true] {
                     let mut d = c;
-                    let mut ds = 0i32;
+                    // Crossing the periodic seam of axis b: the wrap count along b changes.
+                    let mut seam = 0i32;
                     if up {
                         if c[b] + 1 == n[b] {
                             if !periodic[b] {
                                 continue;
                             }
                             d[b] = 0;
-                            ds = i32::from(b == a);
+                            seam = 1;
                         } else {
                             d[b] += 1;
                         }
@@ -61,7 +81,7 @@ pub fn connected_fluid(grid: &VoxelGrid, axis: Axis, periodic: [bool; 3]) -> Vec
                             continue;
                         }
                         d[b] = n[b] - 1;
-                        ds = -i32::from(b == a);
+                        seam = -1;
                     } else {
                         d[b] -= 1;
                     }
@@ -69,21 +89,32 @@ pub fn connected_fluid(grid: &VoxelGrid, axis: Axis, periodic: [bool; 3]) -> Vec
                     if grid.solid[w] {
                         continue;
                     }
-                    let s = shift[v] + ds;
-                    if label[w] == UNSEEN {
+                    let first = label[w] == UNSEEN;
+                    if first {
                         label[w] = lab;
-                        shift[w] = s;
                         stack.push(w);
-                    } else if shift[w] != s {
-                        wraps = true;
+                    }
+                    for (t, &a) in tracked.iter().enumerate() {
+                        let s = shift[v * m + t] + if a == b { seam } else { 0 };
+                        if first {
+                            shift[w * m + t] = s;
+                        } else if shift[w * m + t] != s {
+                            wraps[t] = true;
+                        }
                     }
                 }
             }
         }
-        let percolates = if periodic[a] { wraps } else { low && high };
-        if percolates {
-            for &v in &members {
-                keep[v] = true;
+        for (t, &a) in tracked.iter().enumerate() {
+            let percolates = if periodic[a] {
+                wraps[t]
+            } else {
+                low[t] && high[t]
+            };
+            if percolates {
+                for &v in &members {
+                    keep[t][v] = true;
+                }
             }
         }
     }
@@ -94,7 +125,10 @@ pub fn connected_fluid(grid: &VoxelGrid, axis: Axis, periodic: [bool; 3]) -> Vec
 mod tests {
     use super::*;
 
-    fn grid_from(shape: [usize; 3], solid: impl Fn(usize, usize, usize) -> bool) -> VoxelGrid {
+    fn grid_from(
+        shape: [usize; 3],
+        mut solid: impl FnMut(usize, usize, usize) -> bool,
+    ) -> VoxelGrid {
         let mut g = VoxelGrid::new_pore(shape, 1e-6);
         for k in 0..shape[2] {
             for j in 0..shape[1] {
@@ -140,6 +174,38 @@ mod tests {
         // Without the seam the same row spans x from the first to the last layer.
         let m = connected_fluid(&g, Axis::X, [false, false, false]);
         assert_eq!(m.iter().filter(|v| **v).count(), n);
+    }
+
+    #[test]
+    fn one_fill_for_several_axes_equals_one_fill_per_axis() {
+        // White-noise pores (36 %, near the site-percolation threshold of 31 %).
+        let mut s = 5u64;
+        let g = grid_from([9, 7, 8], |_, _, _| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 40) % 100 < 64
+        });
+        for periodic in [[true; 3], [true, false, true], [false, false, false]] {
+            let all = connected_fluid_axes(&g, &Axis::ALL, periodic);
+            for (axis, mask) in Axis::ALL.into_iter().zip(&all) {
+                assert_eq!(
+                    *mask,
+                    connected_fluid(&g, axis, periodic),
+                    "{axis} {periodic:?}"
+                );
+            }
+            let counts: Vec<usize> = all
+                .iter()
+                .map(|m| m.iter().filter(|v| **v).count())
+                .collect();
+            // This image percolates along some axes and not others for every periodicity, so
+            // each axis' own wrap and end-layer tracking is exercised.
+            assert!(
+                counts.iter().any(|c| *c > 0) && counts.iter().any(|c| *c != counts[0]),
+                "{periodic:?}: {counts:?}"
+            );
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@ pub mod porosity;
 pub mod summary;
 pub mod voxelise;
 
-pub use connectivity::connected_fluid;
+pub use connectivity::{connected_fluid, connected_fluid_axes};
 pub use porosity::geometric_porosity;
 pub use summary::summarise;
 pub use voxelise::voxelise;
