@@ -887,11 +887,12 @@ fn layer_pressure(sys: &System, flow: usize, layer: usize, p: &[f64]) -> f64 {
 }
 
 /// ‖b − K x‖ / ‖b‖ of a compact `x` (the rows left out are identities with zero right-hand
-/// side and zero solution, so they add nothing).
-fn true_residual(sys: &System, x: &[f64]) -> f64 {
+/// side and zero solution, so they add nothing). `t` is a work vector, reused between calls
+/// (a fresh one would cost page faults every time).
+fn true_residual(sys: &System, x: &[f64], t: &mut Vec<f64>) -> f64 {
     let o = sys.coff;
-    let mut t = vec![0.0; o[4]];
-    sys.apply(x, &mut t);
+    t.resize(o[4], 0.0);
+    sys.apply(x, t);
     let mut sq = 0.0;
     let mut bsq = 0.0;
     for b in 0..4 {
@@ -902,7 +903,7 @@ fn true_residual(sys: &System, x: &[f64]) -> f64 {
             .for_each(|(a, r)| *a = *r as f64 - *a);
         sq += linalg::dot(tb, tb);
         // Integers: exact in any order.
-        bsq += rhs.iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
+        bsq += rhs.par_iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
     }
     (sq / bsq).sqrt()
 }
@@ -1083,6 +1084,7 @@ fn solve_system(
     // margin: evaluate where the prediction is below 1.25 × tol.
     let mut ratio = 0.1;
     const PREDICTION_MARGIN: f64 = 1.25;
+    let mut residual_work = Vec::new();
     let info = linalg::minres(
         |v, y| sys.apply(v, y),
         |r, z| sys.precondition(r, z),
@@ -1110,7 +1112,7 @@ fn solve_system(
                 return Control::Continue;
             }
             // Candidate: confirm with the true residual ‖b − K x‖/‖b‖ (one extra product).
-            let true_rel = true_residual(sys, xk);
+            let true_rel = true_residual(sys, xk, &mut residual_work);
             if true_rel < tol {
                 converged = true;
                 Control::Stop
@@ -1122,7 +1124,8 @@ fn solve_system(
             }
         },
     );
-    let true_rel = true_residual(sys, &x);
+    let true_rel = true_residual(sys, &x, &mut residual_work);
+    drop(residual_work);
     // MINRES also stops when its Krylov space is exhausted (β = 0: the exact solution, e.g.
     // a straight duct in 1–2 iterations), possibly before the first check.
     if !converged && info.stopped && true_rel < params.tolerance {
@@ -1189,27 +1192,30 @@ fn solve_system(
         let cs = sys.comp_shape[a];
         let ua = &x[sys.offset[a]..sys.offset[a + 1]];
         let mut v = vec![0.0; fs.iter().product()];
-        for k in 0..fs[2] {
-            for j in 0..fs[1] {
-                for i in 0..fs[0] {
-                    let mut f = [i, j, k];
-                    let val = if !sys.periodic[a] && f[a] == 0 {
-                        // Inlet face (lattice value 1 where the first cell is fluid).
-                        if sys.fluid[cell_index(n, f)] {
-                            1.0
+        // One face plane per task.
+        v.par_chunks_mut(fs[0] * fs[1])
+            .enumerate()
+            .for_each(|(k, plane)| {
+                for j in 0..fs[1] {
+                    for i in 0..fs[0] {
+                        let mut f = [i, j, k];
+                        let val = if !sys.periodic[a] && f[a] == 0 {
+                            // Inlet face (lattice value 1 where the first cell is fluid).
+                            if sys.fluid[cell_index(n, f)] {
+                                1.0
+                            } else {
+                                0.0
+                            }
                         } else {
-                            0.0
-                        }
-                    } else {
-                        if f[a] == cs[a] {
-                            f[a] = 0; // periodic copy: face n equals face 0
-                        }
-                        ua[f[0] + cs[0] * (f[1] + cs[1] * f[2])]
-                    };
-                    v[i + fs[0] * (j + fs[1] * k)] = val * vel_scale;
+                            if f[a] == cs[a] {
+                                f[a] = 0; // periodic copy: face n equals face 0
+                            }
+                            ua[f[0] + cs[0] * (f[1] + cs[1] * f[2])]
+                        };
+                        plane[i + fs[0] * j] = val * vel_scale;
+                    }
                 }
-            }
-        }
+            });
         *out = v;
     }
     let mut pressure: Vec<f64> = x[sys.offset[3]..]
