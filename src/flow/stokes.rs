@@ -903,7 +903,10 @@ fn true_residual(sys: &System, x: &[f64], t: &mut Vec<f64>) -> f64 {
             .for_each(|(a, r)| *a = *r as f64 - *a);
         sq += linalg::dot(tb, tb);
         // Integers: exact in any order.
-        bsq += rhs.par_iter().map(|&v| (v as f64) * (v as f64)).sum::<f64>();
+        bsq += rhs
+            .par_iter()
+            .map(|&v| (v as f64) * (v as f64))
+            .sum::<f64>();
     }
     (sq / bsq).sqrt()
 }
