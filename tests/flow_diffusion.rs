@@ -8,7 +8,7 @@ use calsim::flow::{
 use calsim::model::{Axis, VoxelGrid};
 
 mod common;
-use common::flow::sc_array;
+use common::flow::{sc_array, white_noise};
 
 fn params(side: SideWalls) -> DiffusionParams {
     DiffusionParams {
@@ -124,14 +124,7 @@ fn sc_array_matches_taufactor_and_is_direction_independent() {
 
 #[test]
 fn bit_identical_for_1_and_2_threads_and_wrapper_agrees() {
-    let mut g = VoxelGrid::new_pore([24, 20, 18], 1e-6);
-    let mut s = 99u64;
-    for v in g.solid.iter_mut() {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        *v = (s >> 40) % 100 < 35;
-    }
+    let g = white_noise([24, 20, 18], 35, 99);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()

@@ -7,7 +7,7 @@ use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowSolver, VoxelGrid};
 use std::f64::consts::{FRAC_PI_6, PI};
 
 mod common;
-use common::flow::{random_spheres, request, sc_array, zick_homsy_drag, MU, RHO};
+use common::flow::{random_spheres, request, sc_array, white_noise, zick_homsy_drag, MU, RHO};
 
 /// Zick & Homsy dimensionless drag K = 2a²/(9 c k) of the native solve, its MINRES iterations,
 /// whether it converged, and its CPU s.
@@ -142,14 +142,7 @@ fn square_duct_inlet_outlet_matches_periodic() {
 #[test]
 fn results_are_bit_identical_for_1_and_2_threads() {
     let n = 20;
-    let mut g = VoxelGrid::new_pore([n, n + 2, n - 3], 1e-6);
-    let mut s = 7u64;
-    for v in g.solid.iter_mut() {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        *v = (s >> 40) % 100 < 30;
-    }
+    let g = white_noise([n, n + 2, n - 3], 30, 7);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     // White-noise solid: the default (Auto) picks BFBt; the identity is checked as well.
     for (pressure, name) in [
@@ -179,14 +172,7 @@ fn results_are_bit_identical_for_1_and_2_threads() {
 #[test]
 fn a_kept_system_gives_the_same_fields_as_a_fresh_one() {
     let n = 18;
-    let mut g = VoxelGrid::new_pore([n, n + 1, n - 2], 1e-6);
-    let mut s = 11u64;
-    for v in g.solid.iter_mut() {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        *v = (s >> 40) % 100 < 30;
-    }
+    let g = white_noise([n, n + 1, n - 2], 30, 11);
     let fluid: Vec<bool> = g.solid.iter().map(|s| !s).collect();
     // A second mask: one more solid voxel in a fluid one.
     let mut other = fluid.clone();

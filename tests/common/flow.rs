@@ -1,6 +1,7 @@
 //! Inputs shared by the flow tests: the Zick & Homsy simple cubic array image
 //! ([`sc_array`]) and its drag under a given solver ([`zick_homsy_drag`]), a seeded
-//! random overlapping-sphere image ([`random_spheres`]), a native flow request with the
+//! random overlapping-sphere image ([`random_spheres`]), a seeded white-noise image
+//! ([`white_noise`]), a native flow request with the
 //! project's test fluid ([`request`]), and the process CPU time for cost comparisons
 //! ([`cpu_seconds`]).
 
@@ -76,6 +77,21 @@ pub fn request<'a>(
         log_dir: None,
         threads,
     }
+}
+
+/// A grid of `shape` (voxel size 1 µm) whose voxels are solid with probability
+/// `solid_percent` %, independently, from a seeded linear congruential generator: the same
+/// seed gives the same image.
+pub fn white_noise(shape: [usize; 3], solid_percent: u64, seed: u64) -> VoxelGrid {
+    let mut g = VoxelGrid::new_pore(shape, 1e-6);
+    let mut s = seed;
+    for v in g.solid.iter_mut() {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        *v = (s >> 40) % 100 < solid_percent;
+    }
+    g
 }
 
 /// Overlapping spheres of radius `r` voxels at seeded random centres (periodic), added
