@@ -132,9 +132,9 @@ impl Clone for NativeStokes {
 /// flow component), so the next direction of the same pore space reuses the operators, the
 /// multigrid hierarchies and BFBt, and only rewrites that.
 struct KeptSystem {
-    /// The request's fluid mask the system was built from.
+    /// The request's fluid mask the system was built from (on `sys.n`, which is the image
+    /// grid: a periodic system has no reservoir layers).
     fluid: Vec<bool>,
-    shape: [usize; 3],
     sys: System,
     subvoxel: Option<SubvoxelInfo>,
 }
@@ -142,7 +142,7 @@ struct KeptSystem {
 impl std::fmt::Debug for KeptSystem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("KeptSystem")
-            .field("shape", &self.shape)
+            .field("shape", &self.sys.n)
             .field("unknowns", &self.sys.coff[4])
             .finish_non_exhaustive()
     }
@@ -217,8 +217,8 @@ impl FlowSolver for NativeStokes {
             Err(_) => solve(kept),
         };
         drop(guard);
-        // The system and its hierarchies are gone: give their freed pages back before the
-        // next solve (see `super::memory`).
+        // The system and its hierarchies are gone unless kept: give their freed pages back
+        // before the next solve (see `super::memory`).
         super::memory::return_freed_memory();
         solved
     }
@@ -958,6 +958,16 @@ fn validate(request: &FlowRequest<'_>) -> Result<()> {
     Ok(())
 }
 
+/// Open layers added at each end of the flow axis: the request's reservoirs for an
+/// inlet-outlet drive, none for a periodic one.
+fn reservoir_layers(request: &FlowRequest<'_>) -> usize {
+    if request.boundary == BoundaryKind::InletOutlet {
+        request.reservoir_voxels
+    } else {
+        0
+    }
+}
+
 /// Solve one request. `kept` is the engine's kept system: used when it fits the request,
 /// replaced by this request's system when `keep` is set and the boundary is periodic, and
 /// emptied otherwise.
@@ -987,14 +997,10 @@ fn solve_stokes(
     let t0 = Instant::now();
     let grid = request.grid;
     let flow = request.direction.index();
-    let reservoir = if request.boundary == BoundaryKind::InletOutlet {
-        request.reservoir_voxels
-    } else {
-        0
-    };
+    let reservoir = reservoir_layers(request);
     let periodic_drive = request.boundary == BoundaryKind::Periodic;
     let fits = |k: &KeptSystem| {
-        periodic_drive && k.shape == grid.shape && k.fluid.as_slice() == request.fluid
+        periodic_drive && k.sys.n == grid.shape && k.fluid.as_slice() == request.fluid
     };
     let reused = kept.as_ref().is_some_and(fits);
     if !reused {
@@ -1015,7 +1021,6 @@ fn solve_stokes(
             } else {
                 Vec::new()
             },
-            shape: grid.shape,
             sys,
             subvoxel,
         });
@@ -1046,11 +1051,7 @@ fn solve_system(
 ) -> Result<(FlowField, FlowSolveInfo)> {
     let grid = request.grid;
     let flow = request.direction.index();
-    let reservoir = if request.boundary == BoundaryKind::InletOutlet {
-        request.reservoir_voxels
-    } else {
-        0
-    };
+    let reservoir = reservoir_layers(request);
 
     let nf = grid.shape[flow];
     let (lo_layer, hi_layer) = (

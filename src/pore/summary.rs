@@ -5,7 +5,7 @@
 //! along x and y uses periodic flow axes ([`PACKING_PERIODIC`]) and along z a
 //! non-periodic one (inlet at the bottom plate, outlet at the top).
 
-use super::{connected_fluid, geometric_porosity, voxelise};
+use super::{connected_fluid_axes, geometric_porosity, voxelise};
 use crate::model::{Axis, Packing, PoreSummary, VoxelGrid};
 use std::collections::BTreeMap;
 
@@ -17,8 +17,9 @@ pub fn summarise(packing: &Packing, voxel_size_m: f64) -> (PoreSummary, VoxelGri
     let grid = voxelise(packing, voxel_size_m);
     let (porosity, method) = geometric_porosity(packing);
     let mut connected = BTreeMap::new();
-    for axis in Axis::ALL {
-        let mask = connected_fluid(&grid, axis, PACKING_PERIODIC);
+    // One flood fill for the three axes (the same masks as one fill per axis).
+    let masks = connected_fluid_axes(&grid, &Axis::ALL, PACKING_PERIODIC);
+    for (axis, mask) in Axis::ALL.into_iter().zip(masks) {
         let frac = if grid.is_empty() {
             0.0
         } else {
