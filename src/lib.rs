@@ -15,6 +15,7 @@
 //! - [`io`]: file formats (images, dumps, OpenFOAM fields, VTK).
 //! - [`report`]: results tables, plots, cross-validation, archives.
 //! - [`cli`]: command-line definitions (the binary in `main.rs` only parses and dispatches).
+//! - [`huge_pages`]: the binary's global allocator (transparent huge pages for large blocks).
 //!
 //! The library never prints to stdout on its own and never exits; errors are
 //! [`Error`] values whose [`Error::exit_code`] the binary maps to the process status.
@@ -26,6 +27,7 @@ pub mod dem;
 pub mod engine;
 pub mod error;
 pub mod flow;
+pub mod huge_pages;
 pub mod io;
 pub mod metrics;
 pub mod model;

@@ -4,6 +4,11 @@
 use clap::Parser;
 use std::process::ExitCode;
 
+/// Large blocks on transparent huge pages: the flow solvers' stencil sweeps miss the TLB
+/// far less (see `calsim::huge_pages`).
+#[global_allocator]
+static ALLOCATOR: calsim::huge_pages::HugePageAllocator = calsim::huge_pages::HugePageAllocator;
+
 fn main() -> ExitCode {
     let cli = calsim::cli::Cli::parse();
     let mut out = std::io::stdout().lock();

@@ -232,34 +232,36 @@ fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T]
     let [cx, cy, _] = coarse.shape;
     rc.par_chunks_mut(cx * cy)
         .enumerate()
-        .for_each(|(kc, plane)| {
-            with_avx2(
-                #[inline(always)]
-                || {
-                    plane.iter_mut().for_each(|v| *v = T::ZERO);
-                    let mut rs = RowScratch::new(nx);
-                    let mut row = vec![T::ZERO; nx];
-                    for k in (2 * kc)..(2 * kc + 2).min(nz) {
-                        for j in 0..ny {
-                            fine.residual_row(x, b, j, k, &mut rs, &mut row);
-                            let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
-                            let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
-                            // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
-                            // changes nothing (a sum started from +0.0 is never −0.0), so the select
-                            // gives the branch's values and lets the loop vectorise.
-                            let keep = |r: T, a: bool| if a { r } else { T::ZERO };
-                            let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
-                            for (o, (r, a)) in out.iter_mut().zip(pairs) {
-                                *o = *o + keep(r[0], a[0]) + keep(r[1], a[1]);
-                            }
-                            if nx % 2 == 1 {
-                                out[nx / 2] += keep(row[nx - 1], act[nx - 1]);
+        // Row buffers per rayon job, not per plane (see `Stencil::for_rows`).
+        .for_each_init(
+            || (RowScratch::new(nx), vec![T::ZERO; nx]),
+            |(rs, row), (kc, plane)| {
+                with_avx2(
+                    #[inline(always)]
+                    || {
+                        plane.iter_mut().for_each(|v| *v = T::ZERO);
+                        for k in (2 * kc)..(2 * kc + 2).min(nz) {
+                            for j in 0..ny {
+                                fine.residual_row(x, b, j, k, rs, row);
+                                let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
+                                let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
+                                // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
+                                // changes nothing (a sum started from +0.0 is never −0.0), so the select
+                                // gives the branch's values and lets the loop vectorise.
+                                let keep = |r: T, a: bool| if a { r } else { T::ZERO };
+                                let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
+                                for (o, (r, a)) in out.iter_mut().zip(pairs) {
+                                    *o = *o + keep(r[0], a[0]) + keep(r[1], a[1]);
+                                }
+                                if nx % 2 == 1 {
+                                    out[nx / 2] += keep(row[nx - 1], act[nx - 1]);
+                                }
                             }
                         }
-                    }
-                },
-            )
-        });
+                    },
+                )
+            },
+        );
 }
 
 /// x += s · P xc (row by row, the coarse row read once per fine row; a select instead of a

@@ -419,22 +419,24 @@ impl Stencil {
         F: Fn(usize, &[T], &mut [T]) + Sync,
     {
         let [nx, ny, _] = self.shape;
-        out.par_chunks_mut(nx * ny)
-            .enumerate()
-            .for_each(|(k, plane)| {
-                let mut rs = RowScratch::new(nx);
+        // One row scratch per rayon job, not per plane: on the coarse levels a plane is a
+        // few rows, and allocating per plane cost ≈ 1 % of a Stokes solve.
+        out.par_chunks_mut(nx * ny).enumerate().for_each_init(
+            || RowScratch::new(nx),
+            |rs, (k, plane)| {
                 let planes = self.planes_of(x, k);
                 with_avx2(
                     #[inline(always)]
                     || {
                         for j in 0..ny {
-                            self.offdiag_row(planes, j, k, &mut rs);
+                            self.offdiag_row(planes, j, k, rs);
                             let base = self.row_start(j, k);
                             f(base, &rs.off, &mut plane[j * nx..(j + 1) * nx]);
                         }
                     },
                 );
-            });
+            },
+        );
     }
 
     /// y = A x.
@@ -517,13 +519,15 @@ impl Stencil {
         x_new[..self.len()]
             .par_chunks_mut(nx * ny)
             .enumerate()
-            .for_each(|(k, out)| {
-                let mut rs = RowScratch::new(nx);
-                with_avx2(
-                    #[inline(always)]
-                    || self.jacobi_plane(omega, self.planes_of(x, k), k, b, out, &mut rs),
-                );
-            });
+            .for_each_init(
+                || RowScratch::new(nx),
+                |rs, (k, out)| {
+                    with_avx2(
+                        #[inline(always)]
+                        || self.jacobi_plane(omega, self.planes_of(x, k), k, b, out, rs),
+                    );
+                },
+            );
     }
 
     /// The Jacobi sweep of z-plane k into `out` (one plane), reading x from `planes`: the
