@@ -8,6 +8,7 @@ use crate::metrics::transport::{
 };
 use crate::model::{Axis, BoundaryKind, FlowSolver, TransportReport};
 use crate::workflow::engines::{add_effective_transport, factor_fn, flow_solver};
+use crate::workflow::progress::StageBar;
 use crate::{Error, Result};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -90,7 +91,12 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
     let factor: FactorFn<'_> = &factor_fn;
     let mut directions = BTreeMap::new();
     let porosity = grid.porosity();
+    // One step per direction (a 256³ image takes over a minute each); on stderr, and only
+    // when stderr is a terminal, so `--json` output and scripts are unaffected.
+    let bar = StageBar::new(false, "transport", axes.len() as u64);
+    bar.set_fraction(0.0, "connectivity");
     for (axis, fluid) in axes.into_iter().zip(percolating_masks(&grid, &topts)) {
+        bar.set_message(&format!("{axis}: flow, tortuosities, τ_f"));
         let mut o = topts.clone();
         if let Some(w) = &workdir {
             o.workdir = Some(w.join(axis.name()));
@@ -110,7 +116,9 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
             }
         }
         directions.insert(axis.name().to_string(), t);
+        bar.inc(&format!("{axis} done"));
     }
+    bar.finish();
     if let Some(dir) = &args.vtk {
         let mask: Vec<u8> = grid.solid.iter().map(|s| *s as u8).collect();
         crate::io::vtk::write_mask_vti(

@@ -35,6 +35,11 @@ impl StageBar {
         self.bar.set_message(msg.to_string());
     }
 
+    /// Change the message only (the item now under way).
+    pub fn set_message(&self, msg: &str) {
+        self.bar.set_message(msg.to_string());
+    }
+
     /// One item done.
     pub fn inc(&self, msg: &str) {
         self.bar.inc(1);
