@@ -75,7 +75,8 @@ pub fn grid_neighbour(
 }
 
 /// Per-thread row buffers of the stencil kernels: the off-diagonal sums of one row and a
-/// row of zeros standing in for a missing neighbour row.
+/// row of zeros standing in for a missing neighbour row. Reusable for any row of the same
+/// length: the sums are rewritten whole for each row and the zero rows are never written.
 pub(super) struct RowScratch<T> {
     off: Vec<T>,
     zx: Vec<T>,
