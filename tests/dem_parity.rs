@@ -1331,6 +1331,106 @@ fn multisphere_ensemble() {
     );
 }
 
+/// The noise floor of [`multisphere_ensemble`] (ignored; `RAYON_NUM_THREADS=1 cargo test
+/// --release --test dem_parity multisphere_chaos_baseline -- --ignored --nocapture`): how far
+/// the native engine differs from *itself* on one 6c bed when only its time step changes by
+/// a physically irrelevant fraction. The native engine settles the bed of insertion seed
+/// `CALSIM_CHAOS_SEED` (default 1; settling gravity 4e6 m/s² and at most 1.2e6 steps, as
+/// [`ellipsoid_liggghts`]; no LIGGGHTS needed), then calenders its degree-0 packing from fresh contacts, as the
+/// ensemble calenders LIGGGHTS' bed, once per time-step factor in `CALSIM_CHAOS_DT_FACTORS`
+/// (comma separated, default 1, 0.995, …, 0.965). Printed per degree: the sd of ln P and of
+/// the mean inclination over the runs. If the sd of ln P matches the engines' paired sd over
+/// the ensemble (0.29–0.37), the engines differ on a bed by no more than the bed's chaos
+/// does, and only the ensemble mean says anything about the engines. Asserted: no body lost,
+/// the porosity equal within 1e-6 in every run (the plate positions do not depend on dt).
+#[test]
+#[ignore]
+fn multisphere_chaos_baseline() {
+    let seed: u64 = std::env::var("CALSIM_CHAOS_SEED")
+        .map(|v| v.parse().expect("CALSIM_CHAOS_SEED: a number"))
+        .unwrap_or(1);
+    let factors: Vec<f64> = std::env::var("CALSIM_CHAOS_DT_FACTORS")
+        .unwrap_or_else(|_| "1,0.995,0.99,0.985,0.98,0.975,0.97,0.965".into())
+        .split(',')
+        .map(|v| v.trim().parse().expect("CALSIM_CHAOS_DT_FACTORS: numbers"))
+        .collect();
+    assert!(factors.len() >= 2, "at least two time-step factors");
+    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
+        .unwrap()
+        .clump_volume_m3;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let case = ellipsoid_case(Some(seed));
+    let count = case.particles.count as f64;
+    let base = calsim::dem::DemParams::from_case(&case);
+    let dt = base
+        .timestep_s
+        .expect("the like-for-like case fixes the time step");
+    // Settle only (the 0 % snapshot is the settled bed), fast as the LIGGGHTS deck does.
+    let mut settle = base.clone();
+    settle.degrees_pct = vec![0.0];
+    settle.settle_gravity_scale = 4e6 / settle.gravity_m_s2;
+    // Capped at LIGGGHTS' 1.2e6 steps: the native energy criterion is not reached at this
+    // step within the default time limit (2e-3 s, 6e7 steps, measured: over 17 minutes).
+    settle.settle_max_time_s = 1.2e6 * dt;
+    let t0 = std::time::Instant::now();
+    let settled = pool
+        .install(|| calsim::dem::run(&settle, &mut |_| {}))
+        .unwrap_or_else(|e| panic!("seed {seed}: native settling: {e}"));
+    let bed = &settled.packings[0];
+    eprintln!(
+        "seed {seed}: settled natively in {:.0} s ({} steps)",
+        t0.elapsed().as_secs_f64(),
+        settled.info.settle_steps
+    );
+    let mut runs: Vec<Vec<[f64; 6]>> = Vec::new();
+    for f in &factors {
+        let mut p = base.clone();
+        p.timestep_s = Some(dt * f);
+        let t1 = std::time::Instant::now();
+        let pks = pool
+            .install(|| calsim::dem::calender_from(&p, bed, &mut |_| {}))
+            .unwrap_or_else(|e| panic!("dt × {f}: native calendering: {e}"))
+            .packings;
+        let rows = ensemble_rows(&pks, vb);
+        assert_eq!(rows.len(), 4, "dt × {f}: degrees");
+        eprintln!(
+            "dt × {f}: {:.0} s; P at 10 / 20 / 30 %: {:.4e} / {:.4e} / {:.4e} Pa; inclination at 30 %: {:.2}°",
+            t1.elapsed().as_secs_f64(),
+            rows[1][3],
+            rows[2][3],
+            rows[3][3],
+            rows[3][2]
+        );
+        for (r, r0) in rows.iter().zip(runs.first().unwrap_or(&rows)) {
+            assert_eq!(r[4], count, "dt × {f} at {} %: bodies", r[0]);
+            assert!(
+                (r[1] - r0[1]).abs() < 1e-6,
+                "dt × {f} at {} %: porosity {} vs {}",
+                r[0],
+                r[1],
+                r0[1]
+            );
+        }
+        runs.push(rows);
+    }
+    for k in 1..4 {
+        let lp: Vec<f64> = runs.iter().map(|r| r[k][3].ln()).collect();
+        let inc: Vec<f64> = runs.iter().map(|r| r[k][2]).collect();
+        let (m, sd, _) = mean_sd_se(&lp);
+        let (mi, sdi, _) = mean_sd_se(&inc);
+        eprintln!(
+            "{} %: {} runs; ln P mean {m:.4} sd {sd:.4} (P {:.4e} Pa, spread × {:.3}); inclination mean {mi:.2}° sd {sdi:.3}°",
+            runs[0][k][0],
+            lp.len(),
+            m.exp(),
+            sd.exp()
+        );
+    }
+}
+
 /// The 2-sphere body of the ghost-mass check: spheres of radius 5 µm at x = ∓4 µm.
 const GHOST_R: f64 = 5e-6;
 const GHOST_C: f64 = 4e-6;
