@@ -7,8 +7,8 @@
 //! first touch of each fresh page is a page fault besides. Debian's kernels default to
 //! `transparent_hugepage=madvise`: a process gets 2 MiB pages only where it asks with
 //! `madvise(MADV_HUGEPAGE)`. Asking for every block of at least [`MIN_ADVISED_BYTES`] cut
-//! the CPU time of `calsim transport` on a 256³ image in x, y and z by about a fifth
-//! (`docs/performance.md`, "Huge pages").
+//! the CPU time of `calsim transport` on a 256³ image by about 5 % (side by side: −5.6 %
+//! twice; `docs/performance.md`, the 256³ section).
 //!
 //! What it does: allocation, zeroed allocation and reallocation go to [`std::alloc::System`]
 //! unchanged; a block of at least [`MIN_ADVISED_BYTES`] then has the 2 MiB-aligned part of

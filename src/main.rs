@@ -5,7 +5,7 @@ use clap::Parser;
 use std::process::ExitCode;
 
 /// Large blocks on transparent huge pages: the flow solvers' stencil sweeps miss the TLB
-/// far less (see `calsim::huge_pages`).
+/// less and fault fewer pages (see `calsim::huge_pages`).
 #[global_allocator]
 static ALLOCATOR: calsim::huge_pages::HugePageAllocator = calsim::huge_pages::HugePageAllocator;
 

@@ -247,6 +247,14 @@ fn ellipsoid_case(seed: Option<u64>) -> calsim::case::Case {
     calsim::workflow::crossval::like_for_like_case(&case).unwrap()
 }
 
+/// Volume of one clump of [`ellipsoid_case`] (the `ellipsoid-12um` layout: short axis
+/// 12 µm, aspect 1.5, 9 spheres), for the bed porosity.
+fn ellipsoid_clump_volume_m3() -> f64 {
+    calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
+        .unwrap()
+        .clump_volume_m3
+}
+
 /// LIGGGHTS parameters of [`ellipsoid_case`] with test-speed settling: a fast fall
 /// from a dense column (as tests/liggghts_bed.rs), settling capped.
 fn ellipsoid_liggghts(case: &calsim::case::Case) -> LiggghtsParams {
@@ -360,9 +368,7 @@ fn multisphere_study() {
     }
     let lig = ellipsoid_liggghts_run(&lp, &root);
     let settled = &lig.packings[0];
-    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
-        .unwrap()
-        .clump_volume_m3;
+    let vb = ellipsoid_clump_volume_m3();
     let show = |label: &str, pks: &[calsim::model::Packing]| {
         let row: Vec<String> = pks
             .iter()
@@ -1189,9 +1195,7 @@ fn multisphere_ensemble() {
     let base = std::env::var_os("CALSIM_TEST_KEEP")
         .map(|d| std::path::PathBuf::from(d).join(name))
         .unwrap_or_else(|| tmp.path().to_path_buf());
-    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
-        .unwrap()
-        .clump_volume_m3;
+    let vb = ellipsoid_clump_volume_m3();
     let mut all: Vec<EnsembleBed> = Vec::new();
     let t_all = std::time::Instant::now();
     for seed in first..first + beds {
@@ -1336,9 +1340,9 @@ fn multisphere_ensemble() {
 /// the native engine differs from *itself* on one 6c bed when only its time step changes by
 /// a physically irrelevant fraction. The native engine settles the bed of insertion seed
 /// `CALSIM_CHAOS_SEED` (default 1; settling gravity 4e6 m/s² and at most 1.2e6 steps, as
-/// [`ellipsoid_liggghts`]; no LIGGGHTS needed), then calenders its degree-0 packing from fresh contacts, as the
-/// ensemble calenders LIGGGHTS' bed, once per time-step factor in `CALSIM_CHAOS_DT_FACTORS`
-/// (comma separated, default 1, 0.995, …, 0.965). Printed per degree: the sd of ln P and of
+/// [`ellipsoid_liggghts`]; no LIGGGHTS needed), then calenders its degree-0 packing from
+/// fresh contacts, as the ensemble calenders LIGGGHTS' bed, once per time-step factor in
+/// `CALSIM_CHAOS_DT_FACTORS` (comma separated, default 1, 0.995, …, 0.965). Printed per degree: the sd of ln P and of
 /// the mean inclination over the runs. If the sd of ln P matches the engines' paired sd over
 /// the ensemble (0.29–0.37), the engines differ on a bed by no more than the bed's chaos
 /// does, and only the ensemble mean says anything about the engines. Asserted: no body lost,
@@ -1355,9 +1359,7 @@ fn multisphere_chaos_baseline() {
         .map(|v| v.trim().parse().expect("CALSIM_CHAOS_DT_FACTORS: numbers"))
         .collect();
     assert!(factors.len() >= 2, "at least two time-step factors");
-    let vb = calsim::model::ClumpLayout::ellipsoid(12e-6, 1.5, 9)
-        .unwrap()
-        .clump_volume_m3;
+    let vb = ellipsoid_clump_volume_m3();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

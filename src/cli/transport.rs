@@ -94,7 +94,7 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
     // One step per direction (a 256³ image takes over a minute each); on stderr, and only
     // when stderr is a terminal, so `--json` output and scripts are unaffected.
     let bar = StageBar::new(false, "transport", axes.len() as u64);
-    bar.set_fraction(0.0, "connectivity");
+    bar.set_message("connectivity");
     for (axis, fluid) in axes.into_iter().zip(percolating_masks(&grid, &topts)) {
         bar.set_message(&format!("{axis}: flow, tortuosities, τ_f"));
         let mut o = topts.clone();

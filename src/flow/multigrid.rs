@@ -245,9 +245,10 @@ fn residual_restrict<T: Real>(fine: &Stencil, coarse: &Stencil, x: &[T], b: &[T]
                                 fine.residual_row(x, b, j, k, rs, row);
                                 let act = &fine.active[nx * (j + ny * k)..nx * (j + ny * k + 1)];
                                 let out = &mut plane[cx * (j / 2)..cx * (j / 2 + 1)];
-                                // Children 2i and 2i + 1 in turn; an inactive child adds +0.0, which
-                                // changes nothing (a sum started from +0.0 is never −0.0), so the select
-                                // gives the branch's values and lets the loop vectorise.
+                                // Children 2i and 2i + 1 in turn; an inactive child adds
+                                // +0.0, which changes nothing (a sum started from +0.0 is
+                                // never −0.0), so the select gives the branch's values and
+                                // lets the loop vectorise.
                                 let keep = |r: T, a: bool| if a { r } else { T::ZERO };
                                 let pairs = row.chunks_exact(2).zip(act.chunks_exact(2));
                                 for (o, (r, a)) in out.iter_mut().zip(pairs) {
