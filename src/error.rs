@@ -125,6 +125,25 @@ impl Error {
         }
     }
 
+    /// An I/O error opening or reading a file the user named on the command line
+    /// (an image, an archive): a missing, unreadable or directory path is bad input
+    /// (exit 2) with what to check; anything else (a disk error mid-read) stays an
+    /// I/O failure (exit 1).
+    pub fn user_file(path: impl Into<PathBuf>, what: &str, source: std::io::Error) -> Self {
+        use std::io::ErrorKind;
+        let path = path.into();
+        let hint = match source.kind() {
+            ErrorKind::NotFound => "does not exist; check the path",
+            ErrorKind::PermissionDenied => "is not readable (permission denied); check its permissions",
+            ErrorKind::IsADirectory => "is a directory; give the file itself",
+            _ => return Error::Io { path, source },
+        };
+        Error::Input {
+            file: path,
+            message: format!("cannot read the {what}: it {hint}"),
+        }
+    }
+
     /// Shorthand for a failed stage.
     pub fn stage(stage: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Stage {

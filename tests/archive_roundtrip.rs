@@ -215,13 +215,16 @@ fn truncated_or_foreign_archives_are_input_errors() {
     let err = archive::verify(&junk).unwrap_err();
     assert_eq!(err.exit_code(), 2);
     assert!(err.to_string().contains("hashes.json"), "{err}");
-    // A missing file.
-    assert_eq!(
-        archive::verify(&t.path().join("nope.tar.zst"))
-            .unwrap_err()
-            .exit_code(),
-        1
+    // A missing file is bad usage too (exit 2, as for a missing case file), and says so.
+    let err = archive::verify(&t.path().join("nope.tar.zst")).unwrap_err();
+    assert_eq!(err.exit_code(), 2, "{err}");
+    assert!(
+        err.to_string().contains("nope.tar.zst") && err.to_string().contains("does not exist"),
+        "{err}"
     );
+    let err = archive::verify(t.path()).unwrap_err();
+    assert_eq!(err.exit_code(), 2, "{err}");
+    assert!(err.to_string().contains("is a directory"), "{err}");
 }
 
 #[test]

@@ -17,7 +17,7 @@ use common::flow::{cpu_seconds, random_spheres, sc_array};
 
 /// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
 /// identity | diagonal | bfbt | auto), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
-/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
+/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index" or "sweeps,cycle_index,coarsest_nodes") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
 /// overridable for comparisons.
 fn stokes_params_from_env() -> StokesParams {
     let mut p = StokesParams::default();
@@ -32,9 +32,13 @@ fn stokes_params_from_env() -> StokesParams {
     let mg = |name: &str, m: &mut calsim::flow::MultigridParams| {
         if let Ok(v) = std::env::var(name) {
             let f: Vec<usize> = v.split(',').filter_map(|x| x.parse().ok()).collect();
-            if let [s, c] = f[..] {
+            if let [s, c, ..] = f[..] {
                 m.smoothing_sweeps = s;
                 m.cycle_index = c;
+            }
+            // Optional third field: the coarsest level's node bound.
+            if let [_, _, n] = f[..] {
+                m.coarsest_nodes = n;
             }
         }
     };
@@ -56,6 +60,12 @@ fn stokes_params_from_env() -> StokesParams {
         .and_then(|v| v.parse().ok())
     {
         p.bfbt.multigrid.cycles = c;
+    }
+    if let Some(c) = std::env::var("CALSIM_PERF_CYCLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.multigrid.cycles = c;
     }
     if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
         p.bfbt.scaled = v == "1";

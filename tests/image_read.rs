@@ -119,6 +119,25 @@ fn npy_errors_name_the_problem() {
     );
     let e = read_image(&d.path().join("x.png"), &o).unwrap_err();
     assert!(e.to_string().contains("extension"), "{e}");
+    // A path that does not exist, or a directory, is bad input (exit 2), not an I/O failure.
+    for name in ["missing.npy", "missing.tif", "missing.raw"] {
+        let opts = ImageOptions {
+            raw_shape: Some([3, 4, 5]),
+            raw_dtype: Some("u8".into()),
+            ..ImageOptions::default()
+        };
+        let e = read_image(&d.path().join(name), &opts).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        assert!(
+            e.to_string().contains(name) && e.to_string().contains("does not exist"),
+            "{e}"
+        );
+    }
+    let dir = d.path().join("stack.npy");
+    std::fs::create_dir(&dir).unwrap();
+    let e = read_image(&dir, &o).unwrap_err();
+    assert_eq!(e.exit_code(), 2, "{e}");
+    assert!(e.to_string().contains("is a directory"), "{e}");
 }
 
 #[test]

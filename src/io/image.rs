@@ -158,7 +158,7 @@ where
 }
 
 fn read_npy(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::user_file(path, "image", e))?;
     let descr = npy_descr(path, &bytes)?;
     match descr.as_str() {
         "|b1" => npy_typed::<bool>(path, &bytes, |v| *v),
@@ -180,7 +180,7 @@ fn tiff_err(path: &Path, e: tiff::TiffError) -> Error {
 
 fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     use tiff::decoder::{Decoder, DecodingResult};
-    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let f = std::fs::File::open(path).map_err(|e| Error::user_file(path, "image", e))?;
     let mut dec = Decoder::new(std::io::BufReader::new(f)).map_err(|e| tiff_err(path, e))?;
     let mut pages: Vec<Vec<bool>> = Vec::new();
     let mut dims = None;
@@ -260,7 +260,7 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
         }
     };
     let shape = shape3(path, &shape)?;
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::user_file(path, "image", e))?;
     let n = shape[0] * shape[1] * shape[2];
     if bytes.len() != n * size {
         return Err(Error::input(
