@@ -134,7 +134,9 @@ impl Error {
         let path = path.into();
         let hint = match source.kind() {
             ErrorKind::NotFound => "does not exist; check the path",
-            ErrorKind::PermissionDenied => "is not readable (permission denied); check its permissions",
+            ErrorKind::PermissionDenied => {
+                "is not readable (permission denied); check its permissions"
+            }
             ErrorKind::IsADirectory => "is a directory; give the file itself",
             _ => return Error::Io { path, source },
         };

@@ -121,10 +121,14 @@ fn npy_errors_name_the_problem() {
     assert!(e.to_string().contains("extension"), "{e}");
     // A path that does not exist, or a directory, is bad input (exit 2), not an I/O failure.
     for name in ["missing.npy", "missing.tif", "missing.raw"] {
-        let opts = ImageOptions {
-            raw_shape: Some([3, 4, 5]),
-            raw_dtype: Some("u8".into()),
-            ..ImageOptions::default()
+        let opts = if name.ends_with(".raw") {
+            ImageOptions {
+                raw_shape: Some([3, 4, 5]),
+                raw_dtype: Some("u8".into()),
+                ..ImageOptions::default()
+            }
+        } else {
+            ImageOptions::default()
         };
         let e = read_image(&d.path().join(name), &opts).unwrap_err();
         assert_eq!(e.exit_code(), 2, "{e}");

@@ -90,6 +90,13 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
         Command::Init { dir, preset, force } => {
             let case = presets::preset_case(&preset)?;
             let text = presets::render_commented(&case, &preset)?;
+            if dir.exists() && !dir.is_dir() {
+                return Err(Error::Usage(format!(
+                    "{} is a file, not a directory: `calsim init DIR` writes DIR/case.toml; \
+                     give a new or existing directory",
+                    dir.display()
+                )));
+            }
             std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
             let path = dir.join("case.toml");
             if path.exists() && !force {

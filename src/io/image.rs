@@ -35,6 +35,13 @@ pub fn read_image(path: &Path, opts: &ImageOptions) -> Result<VoxelGrid> {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
+    if ext != "raw" && (opts.raw_shape.is_some() || opts.raw_dtype.is_some()) {
+        return Err(Error::Usage(format!(
+            "--shape and --dtype describe a .raw file; {} carries its own shape and type \
+             (leave them out, or rename a headerless file to .raw)",
+            path.display()
+        )));
+    }
     let (shape, solid) =
         match ext.as_str() {
             "npy" => read_npy(path)?,

@@ -1,0 +1,64 @@
+//! Bad command-line usage through the binary: each mistake exits 2 (DESIGN.md's exit codes)
+//! with a message that names the path or option and what to do, and writes nothing.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn calsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Exit code 2 and a stderr containing every one of `needles`.
+fn assert_usage_error(out: &Output, needles: &[&str]) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "{n:?} missing from: {stderr}");
+    }
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn missing_inputs_are_usage_errors_naming_the_path() {
+    let t = tempfile::tempdir().unwrap();
+    let image = t.path().join("no-such-image.npy");
+    let out = calsim(&["transport", s(&image), "--voxel-size", "1e-6"]);
+    assert_usage_error(&out, &["no-such-image.npy", "does not exist"]);
+
+    let archive = t.path().join("no-such-case.tar.zst");
+    for cmd in ["verify", "reproduce"] {
+        let out = calsim(&[cmd, s(&archive)]);
+        assert_usage_error(&out, &["no-such-case.tar.zst", "does not exist"]);
+    }
+    let out = calsim(&["verify", s(t.path())]);
+    assert_usage_error(&out, &["is a directory"]);
+}
+
+#[test]
+fn init_onto_a_file_and_raw_options_on_an_npy_are_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let file = t.path().join("notes.txt");
+    std::fs::write(&file, "keep me").unwrap();
+    let out = calsim(&["init", s(&file)]);
+    assert_usage_error(&out, &["notes.txt", "is a file, not a directory"]);
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+
+    // --shape / --dtype only describe headerless .raw files; on an .npy they would be ignored.
+    let image = t.path().join("image.npy");
+    let out = calsim(&[
+        "transport",
+        s(&image),
+        "--voxel-size",
+        "1e-6",
+        "--shape",
+        "4,4,4",
+    ]);
+    assert_usage_error(&out, &["--shape and --dtype describe a .raw file"]);
+}
