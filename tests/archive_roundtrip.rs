@@ -269,6 +269,10 @@ fn archiving_into_the_run_dir_skips_the_archive() {
         .iter()
         .all(|f| !f.path.ends_with(".tar.zst")));
     archive::verify(&out).unwrap();
+    // `-o` into a directory that does not exist yet creates it.
+    let nested = t.path().join("archives/2026/case.tar.zst");
+    archive::create(&run, &nested, false).unwrap();
+    archive::verify(&nested).unwrap();
     // Not a run directory.
     let empty = t.path().join("empty");
     std::fs::create_dir_all(&empty).unwrap();

@@ -231,7 +231,11 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
         omitted,
     };
 
-    // Write to a temporary file next to `out`, rename when complete.
+    // Write to a temporary file next to `out`, rename when complete; `-o` may name a
+    // directory that does not exist yet (as `prepare -o` and `transport --vtk` may).
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
     let tmp = out.with_extension("tmp-calsim");
     let result = write_archive(run_dir, &tmp, &manifest);
     if let Err(e) = result {
