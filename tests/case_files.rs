@@ -88,3 +88,40 @@ fn good_case_files_prepare() {
         assert!(tmp.path().join("run/plan.json").is_file());
     }
 }
+
+/// A voxel size whose grid cannot fit in this machine's memory prepares (the case is valid)
+/// but warns with the estimate and the voxel size that would fit; the demo's own does not.
+#[test]
+fn a_voxel_size_too_fine_for_the_memory_warns_at_prepare() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = calsim()
+        .args(["init"])
+        .arg(tmp.path().join("c"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = std::fs::read_to_string(tmp.path().join("c/case.toml")).unwrap();
+    assert!(text.contains("voxel_size_um = 1.0"), "{text}");
+    for (voxel, warns) in [("0.01", true), ("1.0", false)] {
+        let case = tmp.path().join(format!("voxel-{voxel}.toml"));
+        std::fs::write(
+            &case,
+            text.replace("voxel_size_um = 1.0", &format!("voxel_size_um = {voxel}")),
+        )
+        .unwrap();
+        let out = calsim()
+            .args(["prepare"])
+            .arg(&case)
+            .arg("-o")
+            .arg(tmp.path().join(format!("run-{voxel}")))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{stderr}");
+        let warned = stderr.contains("pore.voxel_size_um") && stderr.contains("GiB");
+        assert_eq!(warned, warns, "voxel {voxel}: {stderr}");
+        if warns {
+            assert!(stderr.contains("use voxel_size_um ≥"), "{stderr}");
+        }
+    }
+}

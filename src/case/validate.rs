@@ -160,6 +160,33 @@ pub fn rayleigh_time_s(case: &Case) -> f64 {
     std::f64::consts::PI * r * (m.density_kg_m3 / g).sqrt() / (0.1631 * m.poisson_ratio + 0.8766)
 }
 
+/// Peak memory of the native Stokes solve per voxel of the pore grid: 3.43 GiB for a
+/// 256³ image at 50 % porosity (docs/performance.md, "256³ in under 5 minutes"), ≈ 220 B.
+const FLOW_BYTES_PER_VOXEL: f64 = 220.0;
+
+const GIB: f64 = (1u64 << 30) as f64;
+
+/// Voxels of the degree-0 pore grid: side/h across, the settled bed height over h along z,
+/// the height estimated from the particles' solid volume at 45 % porosity (a loose random
+/// packing; the demo's 30 spheres give 31.7 µm for a measured ≈ 30 µm). `None` when the
+/// inputs are not valid numbers (their own errors say so).
+fn estimated_voxels(case: &Case) -> Option<f64> {
+    let h = case.pore.voxel_size_um * 1e-6;
+    let side = case.domain.side_um * 1e-6;
+    let solid = case.particles.total_volume_m3(case.seed);
+    let height = solid / (0.55 * side * side);
+    let voxels = (side / h).powi(2) * (height / h);
+    (voxels.is_finite() && voxels > 0.0).then_some(voxels)
+}
+
+/// Physical memory from `/proc/meminfo` (`MemTotal`); `None` where it cannot be read.
+fn physical_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// Check a parsed case. Findings are in file order of their sections.
 pub fn validate(case: &Case) -> Vec<Finding> {
     let mut c = Checker {
@@ -496,6 +523,28 @@ pub fn validate(case: &Case) -> Vec<Finding> {
                 fmt_num(dmin_um / 8.0)
             ),
         );
+    }
+
+    // Only on an otherwise valid case: the estimate samples the particle set.
+    let valid_so_far = !c.findings.iter().any(|f| f.severity == Severity::Error);
+    let estimate = valid_so_far.then(|| estimated_voxels(case)).flatten();
+    if let (Some(voxels), Some(total)) = (estimate, physical_memory_bytes()) {
+        let need = voxels * FLOW_BYTES_PER_VOXEL;
+        if need > total as f64 {
+            // The voxel size at which the estimate is half the machine's memory.
+            let fits = v * (need / (0.5 * total as f64)).cbrt();
+            c.warn(
+                "pore.voxel_size_um",
+                fmt_num(v),
+                format!(
+                    "about {:.2e} voxels: the native flow solve would need about {:.0} GiB, more than this machine's {:.0} GiB; use voxel_size_um ≥ {} µm",
+                    voxels,
+                    need / GIB,
+                    total as f64 / GIB,
+                    fmt_num((fits * 100.0).ceil() / 100.0)
+                ),
+            );
+        }
     }
 
     // [flow]
