@@ -67,6 +67,18 @@ fn stokes_params_from_env() -> StokesParams {
     {
         p.multigrid.cycles = c;
     }
+    if let Some(f) = std::env::var("CALSIM_PERF_CHEB")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.multigrid.chebyshev_fraction = f;
+    }
+    if let Some(f) = std::env::var("CALSIM_PERF_BFBT_CHEB")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        p.bfbt.multigrid.chebyshev_fraction = f;
+    }
     if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
         p.bfbt.scaled = v == "1";
     }

@@ -36,21 +36,21 @@ impl Stencil {
         self.len() >= MIN_NODES && self.shape[2] >= 2 * MIN_SLAB_PLANES
     }
 
-    /// Two damped-Jacobi sweeps in place, `x ← J(J(x))` with `J(x) = x + ω D⁻¹ (b − A x)`
-    /// (inactive nodes take `b`): bit for bit [`Stencil::jacobi`] twice, for any number of
-    /// threads. Only for grids where [`Stencil::can_fuse_jacobi_pair`] holds.
-    pub fn jacobi_pair_in_place<T: Real>(&self, omega: f64, x: &mut [T], b: &[T]) {
+    /// Two damped-Jacobi sweeps in place, `x ← J₂(J₁(x))` with `Jᵢ(x) = x + ωᵢ D⁻¹ (b − A x)`
+    /// (inactive nodes take `b`; `omega` = [ω₁, ω₂]): bit for bit [`Stencil::jacobi`] twice,
+    /// for any number of threads. Only for grids where [`Stencil::can_fuse_jacobi_pair`] holds.
+    pub fn jacobi_pair_in_place<T: Real>(&self, omega: [f64; 2], x: &mut [T], b: &[T]) {
         self.jacobi_pair(omega, x, b, false);
     }
 
     /// The first two sweeps from x = 0 into `x` (whose contents do not matter): bit for bit
     /// [`Stencil::jacobi_from_zero`], then [`Stencil::jacobi`]. The first sweep is pointwise,
     /// so no plane of old x is read at all.
-    pub fn jacobi_pair_from_zero<T: Real>(&self, omega: f64, b: &[T], x: &mut [T]) {
+    pub fn jacobi_pair_from_zero<T: Real>(&self, omega: [f64; 2], b: &[T], x: &mut [T]) {
         self.jacobi_pair(omega, x, b, true);
     }
 
-    fn jacobi_pair<T: Real>(&self, omega: f64, x: &mut [T], b: &[T], from_zero: bool) {
+    fn jacobi_pair<T: Real>(&self, omega: [f64; 2], x: &mut [T], b: &[T], from_zero: bool) {
         assert!(
             self.can_fuse_jacobi_pair(),
             "grid too small or thin to fuse"
@@ -80,7 +80,7 @@ impl Stencil {
             parts.push(head);
             rest = tail;
         }
-        let omega = T::from_f64(omega);
+        let omega = omega.map(T::from_f64);
         parts
             .into_par_iter()
             .zip(halos)
@@ -131,7 +131,7 @@ impl Stencil {
     #[inline(always)]
     fn jacobi_pair_slab<T: Real>(
         &self,
-        omega: T,
+        [omega1, omega2]: [T; 2],
         [k0, k1]: [usize; 2],
         own: &mut [T],
         halo: &[(usize, Vec<T>)],
@@ -147,7 +147,7 @@ impl Stencil {
             // First sweep of plane v into the ring.
             if let Some(a) = self.actual_plane(v) {
                 if from_zero {
-                    self.jacobi_from_zero_plane(omega, a, b, &mut ring[slot(v)]);
+                    self.jacobi_from_zero_plane(omega1, a, b, &mut ring[slot(v)]);
                 } else {
                     let own_x: &[T] = own;
                     let x_plane = |p: usize| -> &[T] {
@@ -167,7 +167,7 @@ impl Stencil {
                         up: up.map(x_plane),
                         down: down.map(x_plane),
                     };
-                    self.jacobi_plane(omega, planes, a, b, &mut ring[slot(v)], &mut rs);
+                    self.jacobi_plane(omega1, planes, a, b, &mut ring[slot(v)], &mut rs);
                 }
             }
             // Second sweep of plane u = v − 1 (own planes only), from the ring, over x.
@@ -183,7 +183,7 @@ impl Stencil {
                 down: down.map(|_| &ring[slot(u - 1)][..]),
             };
             let out = &mut own[(au - k0) * plane..(au - k0 + 1) * plane];
-            self.jacobi_plane(omega, planes, au, b, out, &mut rs);
+            self.jacobi_plane(omega2, planes, au, b, out, &mut rs);
         }
     }
 }
@@ -246,20 +246,22 @@ pub(crate) mod tests {
         let n = op.len();
         let (x, b): (Vec<T>, Vec<T>) = (masked(&op, 4), masked(&op, 5));
         let (mut t, mut twice) = (vec![T::ZERO; n], vec![T::ZERO; n]);
-        op.jacobi(0.8, &x, &b, &mut t);
-        op.jacobi(0.8, &t, &b, &mut twice);
+        // Two different weights: the pair must apply the first one first.
+        let w = [0.6, 1.3];
+        op.jacobi(w[0], &x, &b, &mut t);
+        op.jacobi(w[1], &t, &b, &mut twice);
         let mut fused = x.clone();
-        op.jacobi_pair_in_place(0.8, &mut fused, &b);
+        op.jacobi_pair_in_place(w, &mut fused, &b);
         let bits = |v: &[T]| v.iter().map(|x| x.to_f64().to_bits()).collect::<Vec<_>>();
         assert!(
             bits(&fused) == bits(&twice),
             "{shape:?} {periodic:?} unit {unit}: in place"
         );
-        op.jacobi_from_zero(0.8, &b, &mut t);
-        op.jacobi(0.8, &t, &b, &mut twice);
+        op.jacobi_from_zero(w[0], &b, &mut t);
+        op.jacobi(w[1], &t, &b, &mut twice);
         // Whatever x held before does not matter from zero.
         let mut fused = vec![T::from_f64(7.0); n];
-        op.jacobi_pair_from_zero(0.8, &b, &mut fused);
+        op.jacobi_pair_from_zero(w, &b, &mut fused);
         assert!(
             bits(&fused) == bits(&twice),
             "{shape:?} {periodic:?} unit {unit}: from zero"
@@ -304,7 +306,7 @@ pub(crate) mod tests {
             let plain = t0.elapsed().as_secs_f64() / 10.0;
             let t0 = std::time::Instant::now();
             for _ in 0..5 {
-                op.jacobi_pair_in_place(0.8, &mut y, &b);
+                op.jacobi_pair_in_place([0.8, 0.8], &mut y, &b);
             }
             let fused = t0.elapsed().as_secs_f64() / 10.0;
             let t0 = std::time::Instant::now();

@@ -108,6 +108,35 @@ pub struct Multigrid {
     /// [`MultigridParams::fine_sweeps_grow_above_depth`]); the coarse levels use
     /// `params.smoothing_sweeps`.
     fine_sweeps: usize,
+    /// Damping factor of each pre-smoothing sweep, in order, on the fine and on the coarse
+    /// levels ([`sweep_weights`]); post-smoothing runs them in reverse order, which makes it
+    /// the adjoint of the pre-smoothing and the cycle symmetric.
+    fine_weights: Vec<f64>,
+    coarse_weights: Vec<f64>,
+}
+
+/// The damping factors of `sweeps` smoothing sweeps: `jacobi_omega` each (weighted Jacobi),
+/// or, with [`MultigridParams::chebyshev_fraction`] f > 0, the reciprocals of the roots of
+/// the degree-`sweeps` Chebyshev polynomial on [2f, 2]: the sweeps then apply
+/// p(D⁻¹A) = Π (1 − ω_k D⁻¹A), the polynomial of that degree with p(0) = 1 that is smallest
+/// in magnitude on [2f, 2] (Saad, *Iterative Methods for Sparse Linear Systems*, §12.3).
+/// 2 bounds the spectrum of D⁻¹A for every operator here (Gershgorin: a diagonal at least
+/// the sum of the magnitudes of its row's couplings), so |p| < 1 on (0, 2]: the smoother
+/// converges in the energy norm and the cycle stays positive definite. The factors commute,
+/// so their order only matters for rounding; largest root (smallest ω) first.
+fn sweep_weights(params: &MultigridParams, sweeps: usize) -> Vec<f64> {
+    let f = params.chebyshev_fraction;
+    if f <= 0.0 {
+        return vec![params.jacobi_omega; sweeps];
+    }
+    let (lo, hi) = (2.0 * f, 2.0);
+    let (centre, half) = (0.5 * (hi + lo), 0.5 * (hi - lo));
+    (1..=sweeps)
+        .map(|k| {
+            let angle = std::f64::consts::PI * (2 * k - 1) as f64 / (2 * sweeps) as f64;
+            1.0 / (centre + half * angle.cos())
+        })
+        .collect()
 }
 
 fn coarse_shape(shape: [usize; 3]) -> [usize; 3] {
@@ -428,6 +457,8 @@ impl Multigrid {
             coarse,
             params: params.clone(),
             fine_sweeps,
+            fine_weights: sweep_weights(params, fine_sweeps),
+            coarse_weights: sweep_weights(params, params.smoothing_sweeps),
         }
     }
 
@@ -575,19 +606,20 @@ impl Multigrid {
         }
     }
 
-    /// Sweeps `x ← x + ω D⁻¹ (b − A x)` alternating between `x` and `t` (no copies); the
-    /// result ends in `x` (one copy when the count is odd). With `from_zero` the first sweep
-    /// starts from x = 0 (then `x` need not be initialised).
+    /// Sweeps `x ← x + ω_k D⁻¹ (b − A x)`, one per entry of `weights` in that order,
+    /// alternating between `x` and `t` (no copies); the result ends in `x` (one copy when the
+    /// count is odd). With `from_zero` the first sweep starts from x = 0 (then `x` need not be
+    /// initialised).
     fn smooth<T: Real>(
-        &self,
         op: &Stencil,
-        sweeps: usize,
+        weights: impl ExactSizeIterator<Item = f64>,
         from_zero: bool,
         b: &[T],
         x: &mut [T],
         t: &mut [T],
     ) {
-        let omega = self.params.jacobi_omega;
+        let sweeps = weights.len();
+        let mut weights = weights;
         if sweeps == 0 {
             if from_zero {
                 x.iter_mut().for_each(|v| *v = T::ZERO);
@@ -595,19 +627,20 @@ impl Multigrid {
             return;
         }
         if op.can_fuse_jacobi_pair() {
-            Self::smooth_fused(op, omega, sweeps, from_zero, b, x, t);
+            Self::smooth_fused(op, weights, from_zero, b, x, t);
             return;
         }
+        let mut next = || weights.next().expect("one weight per sweep");
         // in_x: whether the current iterate is in x.
         let mut in_x;
         let mut rest = sweeps;
         if from_zero {
             // Land the first sweep so that the last one ends in x.
             if sweeps % 2 == 1 {
-                op.jacobi_from_zero(omega, b, x);
+                op.jacobi_from_zero(next(), b, x);
                 in_x = true;
             } else {
-                op.jacobi_from_zero(omega, b, t);
+                op.jacobi_from_zero(next(), b, t);
                 in_x = false;
             }
             rest -= 1;
@@ -616,9 +649,9 @@ impl Multigrid {
         }
         for _ in 0..rest {
             if in_x {
-                op.jacobi(omega, x, b, t);
+                op.jacobi(next(), x, b, t);
             } else {
-                op.jacobi(omega, t, b, x);
+                op.jacobi(next(), t, b, x);
             }
             in_x = !in_x;
         }
@@ -634,29 +667,31 @@ impl Multigrid {
     /// same order, so the same values bit for bit.
     fn smooth_fused<T: Real>(
         op: &Stencil,
-        omega: f64,
-        sweeps: usize,
+        weights: impl ExactSizeIterator<Item = f64>,
         from_zero: bool,
         b: &[T],
         x: &mut [T],
         t: &mut [T],
     ) {
+        let sweeps = weights.len();
+        let mut weights = weights;
+        let mut next = || weights.next().expect("one weight per sweep");
         let mut rest = sweeps;
         if from_zero {
             if sweeps % 2 == 0 {
-                op.jacobi_pair_from_zero(omega, b, x);
+                op.jacobi_pair_from_zero([next(), next()], b, x);
                 rest -= 2;
             } else {
-                op.jacobi_from_zero(omega, b, x);
+                op.jacobi_from_zero(next(), b, x);
                 rest -= 1;
             }
         } else if sweeps % 2 == 1 {
-            op.jacobi(omega, x, b, t);
+            op.jacobi(next(), x, b, t);
             x.copy_from_slice(t);
             rest -= 1;
         }
         while rest >= 2 {
-            op.jacobi_pair_in_place(omega, x, b);
+            op.jacobi_pair_in_place([next(), next()], x, b);
             rest -= 2;
         }
     }
@@ -688,13 +723,13 @@ impl Multigrid {
             .split_first_mut()
             .expect("scratch sized for the depth");
         let LevelScratch { t, rc, xc } = here;
-        let sweeps = if l == 0 {
-            self.fine_sweeps
+        let weights = if l == 0 {
+            &self.fine_weights
         } else {
-            p.smoothing_sweeps
+            &self.coarse_weights
         };
         // Pre-smoothing from zero: the first sweep is ω D⁻¹ b (no stencil pass needed).
-        self.smooth(op, sweeps, from_zero, b, x, t);
+        Self::smooth(op, weights.iter().copied(), from_zero, b, x, t);
         let cop = &self.levels[l + 1].op;
         residual_restrict(op, cop, x, b, rc);
         let coarse_cycles = if l + 2 == self.levels.len() {
@@ -706,7 +741,7 @@ impl Multigrid {
             self.cycle(l + 1, rc, xc, c == 0, below);
         }
         prolong_add(op, cop, p.coarse_scale, xc, x);
-        self.smooth(op, sweeps, false, b, x, t);
+        Self::smooth(op, weights.iter().rev().copied(), false, b, x, t);
     }
 }
 
@@ -756,14 +791,15 @@ mod tests {
         let p = &mg.params;
         let cop = &mg.levels[l + 1].op;
         let mut t = vec![0.0; op.len()];
-        mg.smooth(op, p.smoothing_sweeps, true, b, x, &mut t);
+        let w = &mg.coarse_weights;
+        Multigrid::smooth(op, w.iter().copied(), true, b, x, &mut t);
         for _ in 0..p.cycle_index.max(1) {
             let (mut rc, mut xc) = (vec![0.0; cop.len()], vec![0.0; cop.len()]);
             residual_restrict(op, cop, x, b, &mut rc);
             two_correction_cycle(mg, l + 1, &rc, &mut xc);
             prolong_add(op, cop, p.coarse_scale, &xc, x);
         }
-        mg.smooth(op, p.smoothing_sweeps, false, b, x, &mut t);
+        Multigrid::smooth(op, w.iter().rev().copied(), false, b, x, &mut t);
     }
 
     /// With Galerkin coarse operators (exact here: integer weights) the textbook W-cycle
@@ -881,6 +917,72 @@ mod tests {
         );
         assert!(dot(&u, &mu) > 0.0);
         assert_ne!(mu, pu);
+    }
+
+    /// Chebyshev weights: one sweep on [2f, 2] is Jacobi with ω = 1/(1 + f) (f = 0.25 gives
+    /// the default 0.8 exactly); three are the reciprocals of the Chebyshev nodes, whose
+    /// polynomial Π(1 − ω_k λ) stays within its equi-oscillation bound 1/T₃((1+f)/(1−f)) on
+    /// [2f, 2] and below 1 on (0, 2f). The cycle with them is symmetric and definite, and
+    /// preconditions CG on the Laplacian at least as well as the Jacobi cycle.
+    #[test]
+    fn chebyshev_weights_bound_the_smoothing_polynomial_and_keep_the_cycle_symmetric() {
+        let one = MultigridParams {
+            chebyshev_fraction: 0.25,
+            ..Default::default()
+        };
+        assert_eq!(sweep_weights(&one, 1), vec![0.8]);
+        assert_eq!(sweep_weights(&MultigridParams::default(), 3), vec![0.8; 3]);
+        let f = 0.2;
+        let cheb = MultigridParams {
+            chebyshev_fraction: f,
+            coarsest_nodes: 8,
+            ..Default::default()
+        };
+        let w = sweep_weights(&cheb, 3);
+        let p = |l: f64| w.iter().map(|o| 1.0 - o * l).product::<f64>();
+        let x = (1.0 + f) / (1.0 - f);
+        let bound = 1.0 / (4.0 * x * x * x - 3.0 * x);
+        for i in 0..=1000 {
+            let l = 2.0 * f + (2.0 - 2.0 * f) * i as f64 / 1000.0;
+            assert!(p(l).abs() <= bound * (1.0 + 1e-9), "p({l}) = {}", p(l));
+            let below = 2.0 * f * (i + 1) as f64 / 1001.0;
+            assert!(
+                p(below) > 0.0 && p(below) < 1.0,
+                "p({below}) = {}",
+                p(below)
+            );
+        }
+        assert!(w.windows(2).all(|p| p[0] < p[1]), "smallest ω first: {w:?}");
+
+        let s = laplacian(24);
+        let mg = Multigrid::new(s.clone(), &cheb);
+        let n = s.len();
+        let u: Vec<f64> = (0..n).map(|i| ((i * 37) % 23) as f64 - 11.0).collect();
+        let v: Vec<f64> = (0..n).map(|i| ((i * 11) % 7) as f64 * 0.5 - 1.0).collect();
+        let (mut mu, mut mv) = (vec![0.0; n], vec![0.0; n]);
+        mg.precondition(&u, &mut mu);
+        mg.precondition(&v, &mut mv);
+        let dot = crate::flow::linalg::dot;
+        let (vmu, umv) = (dot(&v, &mu), dot(&u, &mv));
+        assert!(
+            (vmu - umv).abs() <= 1e-10 * vmu.abs().max(1.0),
+            "{vmu} vs {umv}"
+        );
+        assert!(dot(&u, &mu) > 0.0);
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+        let jacobi = MultigridParams {
+            coarsest_nodes: 8,
+            ..Default::default()
+        };
+        let with_jacobi = cg_to_1e8(&s, &Multigrid::new(s.clone(), &jacobi), &b);
+        let with_chebyshev = cg_to_1e8(&s, &mg, &b);
+        assert!(with_chebyshev.stopped, "{with_chebyshev:?}");
+        assert!(
+            with_chebyshev.iterations <= with_jacobi.iterations,
+            "Chebyshev {} vs Jacobi {} CG iterations",
+            with_chebyshev.iterations,
+            with_jacobi.iterations
+        );
     }
 
     /// A cycle on compact vectors (scattered into and gathered from the cycle's own work

@@ -36,6 +36,11 @@ pub struct MultigridParams {
     /// one more sweep on the coarse levels only changed nothing (docs/performance.md).
     #[serde(default)]
     pub fine_sweeps_grow_above_depth: usize,
+    /// Chebyshev smoothing: when > 0, the m sweeps of a smoothing step damp with the
+    /// reciprocals of the roots of the degree-m Chebyshev polynomial on [2f, 2] (f this
+    /// fraction) instead of `jacobi_omega` each (`multigrid::sweep_weights`); 0 = off.
+    #[serde(default)]
+    pub chebyshev_fraction: f64,
 }
 
 impl Default for MultigridParams {
@@ -49,6 +54,7 @@ impl Default for MultigridParams {
             cycles: 1,
             f32_work: false,
             fine_sweeps_grow_above_depth: 0,
+            chebyshev_fraction: 0.0,
         }
     }
 }
@@ -136,11 +142,15 @@ impl Default for BfbtParams {
             // Fine sweeps growing above 5 levels: 256³ (6 levels) smooths its fine level 4
             // times, 90 → 75 MINRES iterations; 128³ (5 levels) and below keep 3, where a
             // fourth fine sweep did not pay (docs/performance.md).
+            // Chebyshev smoothing on [0.4, 2]: on the random packings 63 → 56 MINRES
+            // iterations at 128³ and 75 → 63 at 256³ together with the velocity cycles'
+            // (docs/performance.md, "Chebyshev smoothing").
             multigrid: MultigridParams {
                 smoothing_sweeps: 3,
                 f32_work: true,
                 coarse_scale: 1.2,
                 fine_sweeps_grow_above_depth: 5,
+                chebyshev_fraction: 0.2,
                 ..MultigridParams::default()
             },
         }
@@ -160,8 +170,10 @@ impl Default for StokesParams {
             bfbt: BfbtParams::default(),
             // f32 cycles: on the 64³ and 128³ random packings the same MINRES iterations and
             // k within 5e-14 relative of f64 cycles, at 0.8× the CPU time (docs/performance.md).
+            // Chebyshev smoothing on [0.4, 2], as the BFBt cycles (see there).
             multigrid: MultigridParams {
                 f32_work: true,
+                chebyshev_fraction: 0.2,
                 ..MultigridParams::default()
             },
         }
