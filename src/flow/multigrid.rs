@@ -8,7 +8,10 @@
 //! geometry needs no
 //! re-discretisation: the coarse levels inherit it exactly. Smoothing is damped Jacobi (the
 //! same number of sweeps before and after; on large grids in fused pairs, two sweeps per pass
-//! over memory, [`super::jacobi_pair`]), the coarsest level is solved by dense Cholesky,
+//! over memory, [`super::jacobi_pair`]), with one damping factor for every sweep or, with
+//! [`MultigridParams::chebyshev_fraction`], the Chebyshev factors of [`sweep_weights`]
+//! (the Stokes cycles' default; post-smoothing runs them in reverse order), the coarsest
+//! level is solved by dense Cholesky,
 //! and the cycle (V or W) is therefore a fixed, symmetric positive-definite linear operator —
 //! what CG and MINRES need from a preconditioner. Every kernel is deterministic in parallel.
 //!

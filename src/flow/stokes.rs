@@ -18,7 +18,8 @@
 //! `[A G; Gᵀ 0] [u; p] = [f; h]` (A the MAC vector Laplacian, G the pressure gradient).
 //! It is solved by preconditioned MINRES with the block-diagonal preconditioner
 //! `diag(M_A⁻¹, M_S⁻¹)`: `M_A⁻¹` is one W-cycle of a geometric-aggregation multigrid per
-//! velocity component (A is block-diagonal by component, see [`super::multigrid`]) and
+//! velocity component (A is block-diagonal by component, see [`super::multigrid`]; Jacobi
+//! smoothing with Chebyshev damping factors, [`super::MultigridParams::chebyshev_fraction`]) and
 //! `M_S⁻¹` approximates the inverse Schur complement (GᵀA⁻¹G)⁻¹, chosen by
 //! [`StokesParams::pressure`]: the identity (exact in open periodic space, right for dilute
 //! arrays) or BFBt ([`super::schur`], for tortuous pores, where S behaves like a Darcy
