@@ -15,9 +15,17 @@ use std::time::Instant;
 mod common;
 use common::flow::{cpu_seconds, random_spheres, sc_array};
 
+/// The environment variable `name` parsed as a `T`, when it is set and parses.
+fn env_value<T: std::str::FromStr>(name: &str) -> Option<T> {
+    std::env::var(name).ok().and_then(|v| v.parse().ok())
+}
+
 /// Default Stokes settings, with the pressure preconditioner (`CALSIM_PERF_PRESSURE` =
 /// identity | diagonal | bfbt | auto), the velocity and BFBt-Poisson cycles (`CALSIM_PERF_MG`,
-/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index" or "sweeps,cycle_index,coarsest_nodes") and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
+/// `CALSIM_PERF_BFBT_MG` = "sweeps,cycle_index" or "sweeps,cycle_index,coarsest_nodes"),
+/// their Chebyshev fractions (`CALSIM_PERF_CHEB`, `CALSIM_PERF_BFBT_CHEB`; 0 = plain Jacobi),
+/// over-corrections (`CALSIM_PERF_CS`, `CALSIM_PERF_BFBT_CS`), cycles per application
+/// (`CALSIM_PERF_CYCLES`, `CALSIM_PERF_BFBT_CYCLES`) and the BFBt shift (`CALSIM_PERF_BFBT_SHIFT`)
 /// overridable for comparisons.
 fn stokes_params_from_env() -> StokesParams {
     let mut p = StokesParams::default();
@@ -43,50 +51,29 @@ fn stokes_params_from_env() -> StokesParams {
         }
     };
     mg("CALSIM_PERF_MG", &mut p.multigrid);
-    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(c) = env_value("CALSIM_PERF_BFBT_CS") {
         p.bfbt.multigrid.coarse_scale = c;
     }
-    if let Some(c) = std::env::var("CALSIM_PERF_CS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(c) = env_value("CALSIM_PERF_CS") {
         p.multigrid.coarse_scale = c;
     }
-    if let Some(c) = std::env::var("CALSIM_PERF_BFBT_CYCLES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(c) = env_value("CALSIM_PERF_BFBT_CYCLES") {
         p.bfbt.multigrid.cycles = c;
     }
-    if let Some(c) = std::env::var("CALSIM_PERF_CYCLES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(c) = env_value("CALSIM_PERF_CYCLES") {
         p.multigrid.cycles = c;
     }
-    if let Some(f) = std::env::var("CALSIM_PERF_CHEB")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(f) = env_value("CALSIM_PERF_CHEB") {
         p.multigrid.chebyshev_fraction = f;
     }
-    if let Some(f) = std::env::var("CALSIM_PERF_BFBT_CHEB")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(f) = env_value("CALSIM_PERF_BFBT_CHEB") {
         p.bfbt.multigrid.chebyshev_fraction = f;
     }
     if let Ok(v) = std::env::var("CALSIM_PERF_BFBT_SCALED") {
         p.bfbt.scaled = v == "1";
     }
     mg("CALSIM_PERF_BFBT_MG", &mut p.bfbt.multigrid);
-    if let Some(a) = std::env::var("CALSIM_PERF_BFBT_SHIFT")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
+    if let Some(a) = env_value("CALSIM_PERF_BFBT_SHIFT") {
         p.bfbt.identity_shift = a;
     }
     p

@@ -905,13 +905,21 @@ mod tests {
             },
         );
         assert_eq!(above.fine_sweeps(), base.smoothing_sweeps);
-        let n = s.len();
+        let (u, mu) = assert_symmetric_definite(&grown);
+        let mut pu = vec![0.0; u.len()];
+        plain.precondition(&u, &mut pu);
+        assert_ne!(mu, pu);
+    }
+
+    /// Checks vᵀ M u = uᵀ M v and uᵀ M u > 0 for the cycle M of `mg` on two fixed vectors;
+    /// returns u and M u.
+    fn assert_symmetric_definite(mg: &Multigrid) -> (Vec<f64>, Vec<f64>) {
+        let n = mg.fine().len();
         let u: Vec<f64> = (0..n).map(|i| ((i * 37) % 23) as f64 - 11.0).collect();
         let v: Vec<f64> = (0..n).map(|i| ((i * 11) % 7) as f64 * 0.5 - 1.0).collect();
-        let (mut mu, mut mv, mut pu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        grown.precondition(&u, &mut mu);
-        grown.precondition(&v, &mut mv);
-        plain.precondition(&u, &mut pu);
+        let (mut mu, mut mv) = (vec![0.0; n], vec![0.0; n]);
+        mg.precondition(&u, &mut mu);
+        mg.precondition(&v, &mut mv);
         let dot = crate::flow::linalg::dot;
         let (vmu, umv) = (dot(&v, &mu), dot(&u, &mv));
         assert!(
@@ -919,7 +927,7 @@ mod tests {
             "{vmu} vs {umv}"
         );
         assert!(dot(&u, &mu) > 0.0);
-        assert_ne!(mu, pu);
+        (u, mu)
     }
 
     /// Chebyshev weights: one sweep on [2f, 2] is Jacobi with ω = 1/(1 + f) (f = 0.25 gives
@@ -959,19 +967,8 @@ mod tests {
 
         let s = laplacian(24);
         let mg = Multigrid::new(s.clone(), &cheb);
+        assert_symmetric_definite(&mg);
         let n = s.len();
-        let u: Vec<f64> = (0..n).map(|i| ((i * 37) % 23) as f64 - 11.0).collect();
-        let v: Vec<f64> = (0..n).map(|i| ((i * 11) % 7) as f64 * 0.5 - 1.0).collect();
-        let (mut mu, mut mv) = (vec![0.0; n], vec![0.0; n]);
-        mg.precondition(&u, &mut mu);
-        mg.precondition(&v, &mut mv);
-        let dot = crate::flow::linalg::dot;
-        let (vmu, umv) = (dot(&v, &mu), dot(&u, &mv));
-        assert!(
-            (vmu - umv).abs() <= 1e-10 * vmu.abs().max(1.0),
-            "{vmu} vs {umv}"
-        );
-        assert!(dot(&u, &mu) > 0.0);
         let b: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
         let jacobi = MultigridParams {
             coarsest_nodes: 8,
