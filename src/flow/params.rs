@@ -13,7 +13,8 @@ use serde::{Deserialize, Serialize};
 pub struct MultigridParams {
     /// Weighted-Jacobi sweeps before and after each coarse correction.
     pub smoothing_sweeps: usize,
-    /// Jacobi damping factor (0 < ω < 1 keeps the preconditioner positive definite).
+    /// Jacobi damping factor (0 < ω < 1 keeps the preconditioner positive definite); not
+    /// used when [`MultigridParams::chebyshev_fraction`] > 0.
     pub jacobi_omega: f64,
     /// 1 = V-cycle, 2 = W-cycle (in 3D a W-cycle costs only ~1.33 fine sweeps per level).
     pub cycle_index: usize,
