@@ -137,11 +137,13 @@ fn npy_errors_name_the_problem() {
             "{e}"
         );
     }
-    let dir = d.path().join("stack.npy");
-    std::fs::create_dir(&dir).unwrap();
-    let e = read_image(&dir, &o).unwrap_err();
-    assert_eq!(e.exit_code(), 2, "{e}");
-    assert!(e.to_string().contains("is a directory"), "{e}");
+    for name in ["stack.npy", "stack.tif"] {
+        let dir = d.path().join(name);
+        std::fs::create_dir(&dir).unwrap();
+        let e = read_image(&dir, &o).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{e}");
+        assert!(e.to_string().contains("is a directory"), "{e}");
+    }
 }
 
 #[test]

@@ -10,6 +10,7 @@
 //! Errors name the file and what to do: unsupported dtype, not 3D, all solid or
 //! all pore, or content that does not match the extension.
 
+use super::user_file::{open_user_file, read_user_file};
 use crate::model::VoxelGrid;
 use crate::{Error, Result};
 use ndarray::{Array3, ArrayD};
@@ -165,7 +166,7 @@ where
 }
 
 fn read_npy(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::user_file(path, "image", e))?;
+    let bytes = read_user_file(path, "image")?;
     let descr = npy_descr(path, &bytes)?;
     match descr.as_str() {
         "|b1" => npy_typed::<bool>(path, &bytes, |v| *v),
@@ -187,7 +188,7 @@ fn tiff_err(path: &Path, e: tiff::TiffError) -> Error {
 
 fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     use tiff::decoder::{Decoder, DecodingResult};
-    let f = std::fs::File::open(path).map_err(|e| Error::user_file(path, "image", e))?;
+    let f = open_user_file(path, "image")?;
     let mut dec = Decoder::new(std::io::BufReader::new(f)).map_err(|e| tiff_err(path, e))?;
     let mut pages: Vec<Vec<bool>> = Vec::new();
     let mut dims = None;
@@ -267,7 +268,7 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
         }
     };
     let shape = shape3(path, &shape)?;
-    let bytes = std::fs::read(path).map_err(|e| Error::user_file(path, "image", e))?;
+    let bytes = read_user_file(path, "image")?;
     let n = shape[0] * shape[1] * shape[2];
     if bytes.len() != n * size {
         return Err(Error::input(

@@ -302,16 +302,7 @@ fn append_bytes<W: Write>(
 
 /// Open an archive as a tar stream over zstd.
 pub(crate) fn open_tar(archive: &Path) -> Result<tar::Archive<impl Read>> {
-    // Opening a directory succeeds on Linux and only its first read fails: say so here
-    // instead of calling it a truncated archive.
-    if archive.is_dir() {
-        return Err(Error::user_file(
-            archive,
-            "archive",
-            std::io::ErrorKind::IsADirectory.into(),
-        ));
-    }
-    let f = std::fs::File::open(archive).map_err(|e| Error::user_file(archive, "archive", e))?;
+    let f = crate::io::user_file::open_user_file(archive, "archive")?;
     let dec = zstd::stream::read::Decoder::new(f).map_err(|e| Error::io(archive, e))?;
     Ok(tar::Archive::new(dec))
 }
