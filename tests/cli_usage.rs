@@ -2,13 +2,13 @@
 //! with a message that names the path or option and what to do, and writes nothing.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
+mod common;
+
+/// `calsim ARGS` (the paths are absolute, so the working directory does not matter).
 fn calsim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_calsim"))
-        .args(args)
-        .output()
-        .unwrap()
+    common::calsim(args, Path::new("."))
 }
 
 /// Exit code 2 and a stderr containing every one of `needles`.

@@ -615,14 +615,13 @@ impl Multigrid {
     /// initialised).
     fn smooth<T: Real>(
         op: &Stencil,
-        weights: impl ExactSizeIterator<Item = f64>,
+        mut weights: impl ExactSizeIterator<Item = f64>,
         from_zero: bool,
         b: &[T],
         x: &mut [T],
         t: &mut [T],
     ) {
         let sweeps = weights.len();
-        let mut weights = weights;
         if sweeps == 0 {
             if from_zero {
                 x.iter_mut().for_each(|v| *v = T::ZERO);
@@ -670,14 +669,13 @@ impl Multigrid {
     /// same order, so the same values bit for bit.
     fn smooth_fused<T: Real>(
         op: &Stencil,
-        weights: impl ExactSizeIterator<Item = f64>,
+        mut weights: impl ExactSizeIterator<Item = f64>,
         from_zero: bool,
         b: &[T],
         x: &mut [T],
         t: &mut [T],
     ) {
         let sweeps = weights.len();
-        let mut weights = weights;
         let mut next = || weights.next().expect("one weight per sweep");
         let mut rest = sweeps;
         if from_zero {
