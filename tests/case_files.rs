@@ -125,3 +125,32 @@ fn a_voxel_size_too_fine_for_the_memory_warns_at_prepare() {
         }
     }
 }
+
+/// A size table whose volume fractions do not sum to 1 prepares (they are normalised) but
+/// warns with the sum; the poly preset's own table (sum 1) does not.
+#[test]
+fn volume_fractions_not_summing_to_one_warn_at_prepare() {
+    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/poly-6-12um.toml");
+    let text = std::fs::read_to_string(&preset).unwrap();
+    let table = "[[6.0, 0.08], [7.0, 0.14], [8.0, 0.20], [9.0, 0.22], [10.0, 0.17], [11.0, 0.11], [12.0, 0.08]]";
+    assert!(text.contains(table), "the preset's size table changed");
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, sizes, warns) in [
+        ("as-preset", table, false),
+        ("typo", "[[6.0, 0.5], [12.0, 0.6]]", true),
+    ] {
+        let case = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&case, text.replace(table, sizes)).unwrap();
+        let out = calsim()
+            .args(["prepare"])
+            .arg(&case)
+            .arg("-o")
+            .arg(tmp.path().join(format!("run-{name}")))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{stderr}");
+        let warned = stderr.contains("particles.diameter_um") && stderr.contains("sum to 1.1");
+        assert_eq!(warned, warns, "{name}: {stderr}");
+    }
+}

@@ -62,3 +62,11 @@ fn init_onto_a_file_and_raw_options_on_an_npy_are_refused() {
     ]);
     assert_usage_error(&out, &["--shape and --dtype describe a .raw file"]);
 }
+
+#[test]
+fn collect_in_a_directory_that_is_no_run_refuses_and_writes_nothing() {
+    let t = tempfile::tempdir().unwrap();
+    let out = calsim(&["collect", s(t.path())]);
+    assert_usage_error(&out, &["is not a run directory", "calsim prepare"]);
+    assert!(!t.path().join("results").exists());
+}

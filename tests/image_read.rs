@@ -277,3 +277,56 @@ fn solid_mask_round_trips_and_numpy_agrees() {
     );
     check_pattern(&read_image(&d.path().join("np.npy"), &ImageOptions::default()).unwrap());
 }
+
+/// NaN voxels are refused in every float format (they would otherwise count as solid),
+/// naming how many there are and where the first one is (x = axis 0 = tiff page).
+#[test]
+fn nan_voxels_are_refused_with_their_position() {
+    use tiff::encoder::{colortype, TiffEncoder};
+    let d = tempfile::tempdir().unwrap();
+    let mut a =
+        Array3::<f32>::from_shape_fn(SHAPE, |(i, j, k)| f32::from(u8::from(pattern(i, j, k))));
+    a[[2, 1, 4]] = f32::NAN;
+    a[[3, 0, 0]] = f32::NAN;
+    let expect = |e: calsim::Error| {
+        assert_eq!(e.exit_code(), 2, "{e}");
+        let m = e.to_string();
+        assert!(
+            m.contains("2 voxel(s) are NaN") && m.contains("x = 2, y = 1, z = 4"),
+            "{m}"
+        );
+    };
+
+    let npy = d.path().join("a.npy");
+    write(&npy, &a);
+    expect(read_image(&npy, &ImageOptions::default()).unwrap_err());
+    write(&npy, &a.mapv(f64::from));
+    expect(read_image(&npy, &ImageOptions::default()).unwrap_err());
+
+    let raw = d.path().join("a.raw");
+    let bytes: Vec<u8> = a.iter().flat_map(|v| v.to_le_bytes()).collect();
+    std::fs::write(&raw, bytes).unwrap();
+    let o = ImageOptions {
+        invert: false,
+        raw_shape: Some([4, 3, 5]),
+        raw_dtype: Some("f32".into()),
+    };
+    expect(read_image(&raw, &o).unwrap_err());
+
+    let tif = d.path().join("a.tif");
+    {
+        let mut enc = TiffEncoder::new(std::fs::File::create(&tif).unwrap()).unwrap();
+        for i in 0..SHAPE.0 {
+            let page: Vec<f32> = a.index_axis(ndarray::Axis(0), i).iter().copied().collect();
+            enc.write_image::<colortype::Gray32Float>(SHAPE.2 as u32, SHAPE.1 as u32, &page)
+                .unwrap();
+        }
+    }
+    expect(read_image(&tif, &ImageOptions::default()).unwrap_err());
+
+    // The same image without NaN reads as the pattern.
+    a[[2, 1, 4]] = 0.0;
+    a[[3, 0, 0]] = f32::from(u8::from(pattern(3, 0, 0)));
+    write(&npy, &a);
+    check_pattern(&read_image(&npy, &ImageOptions::default()).unwrap());
+}

@@ -235,11 +235,23 @@ pub fn validate(case: &Case) -> Vec<Finding> {
                     " (volume fraction)",
                 );
             }
-            if !t.is_empty() && t.iter().map(|x| x.1).sum::<f64>() <= 0.0 {
+            let sum: f64 = t.iter().map(|x| x.1).sum();
+            if !t.is_empty() && sum <= 0.0 {
                 c.error(
                     "particles.diameter_um",
                     "table",
                     "volume fractions must not all be zero",
+                );
+            } else if !t.is_empty() && (sum - 1.0).abs() > 0.01 {
+                // Normalised on use, but a sum far from 1 is more often a typo
+                // than an intended relative weighting: say what will be used.
+                c.warn(
+                    "particles.diameter_um",
+                    "table",
+                    format!(
+                        "the volume fractions sum to {}, not 1; they are used divided by that sum",
+                        fmt_num(sum)
+                    ),
                 );
             }
         }

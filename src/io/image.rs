@@ -8,7 +8,8 @@
 //! column = z. Images are transposed on load into the x-fastest [`VoxelGrid`].
 //!
 //! Errors name the file and what to do: unsupported dtype, not 3D, all solid or
-//! all pore, or content that does not match the extension.
+//! all pore, NaN voxels in a float image (counted, the first one located), or
+//! content that does not match the extension.
 
 use super::user_file::{open_user_file, read_user_file};
 use crate::model::VoxelGrid;
@@ -147,10 +148,40 @@ fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
     }
 }
 
+/// Refuse an image with NaN voxels: "nonzero = solid" would silently call them
+/// solid, but a NaN is usually a masked or failed region of a reconstruction,
+/// which the user should decide about. `is_nan(q)` tests C-order element `q`.
+fn reject_nan(path: &Path, shape: [usize; 3], is_nan: impl Fn(usize) -> bool) -> Result<()> {
+    let n = shape[0] * shape[1] * shape[2];
+    let mut nans = (0..n).filter(|&q| is_nan(q));
+    match nans.next() {
+        None => Ok(()),
+        Some(q) => {
+            let first = [
+                q / (shape[1] * shape[2]),
+                (q / shape[2]) % shape[1],
+                q % shape[2],
+            ];
+            Err(nan_error(path, 1 + nans.count(), first))
+        }
+    }
+}
+
+fn nan_error(path: &Path, count: usize, [x, y, z]: [usize; 3]) -> Error {
+    Error::input(
+        path,
+        format!(
+            "{count} voxel(s) are NaN (the first at x = {x}, y = {y}, z = {z}); say which \
+             phase they are, e.g. numpy.nan_to_num(arr, nan=1.0) for solid"
+        ),
+    )
+}
+
 fn npy_typed<T>(
     path: &Path,
     bytes: &[u8],
     nonzero: impl Fn(&T) -> bool,
+    is_nan: impl Fn(&T) -> bool,
 ) -> Result<([usize; 3], Vec<bool>)>
 where
     T: ndarray_npy::ReadableElement + Clone,
@@ -162,6 +193,7 @@ where
     let flat = arr
         .as_slice()
         .ok_or_else(|| Error::input(path, "array is not contiguous"))?;
+    reject_nan(path, shape, |q| is_nan(&flat[q]))?;
     Ok((shape, c_order_to_grid(shape, |q| nonzero(&flat[q]))))
 }
 
@@ -169,12 +201,12 @@ fn read_npy(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     let bytes = read_user_file(path, "image")?;
     let descr = npy_descr(path, &bytes)?;
     match descr.as_str() {
-        "|b1" => npy_typed::<bool>(path, &bytes, |v| *v),
-        "|u1" => npy_typed::<u8>(path, &bytes, |v| *v != 0),
-        "|i1" => npy_typed::<i8>(path, &bytes, |v| *v != 0),
-        "<u2" | ">u2" => npy_typed::<u16>(path, &bytes, |v| *v != 0),
-        "<f4" | ">f4" => npy_typed::<f32>(path, &bytes, |v| *v != 0.0),
-        "<f8" | ">f8" => npy_typed::<f64>(path, &bytes, |v| *v != 0.0),
+        "|b1" => npy_typed::<bool>(path, &bytes, |v| *v, |_| false),
+        "|u1" => npy_typed::<u8>(path, &bytes, |v| *v != 0, |_| false),
+        "|i1" => npy_typed::<i8>(path, &bytes, |v| *v != 0, |_| false),
+        "<u2" | ">u2" => npy_typed::<u16>(path, &bytes, |v| *v != 0, |_| false),
+        "<f4" | ">f4" => npy_typed::<f32>(path, &bytes, |v| *v != 0.0, |v| v.is_nan()),
+        "<f8" | ">f8" => npy_typed::<f64>(path, &bytes, |v| *v != 0.0, |v| v.is_nan()),
         other => Err(Error::input(
             path,
             format!("unsupported .npy dtype '{other}'; use one of {DTYPES} (e.g. arr.astype(numpy.uint8))"),
@@ -192,6 +224,7 @@ fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     let mut dec = Decoder::new(std::io::BufReader::new(f)).map_err(|e| tiff_err(path, e))?;
     let mut pages: Vec<Vec<bool>> = Vec::new();
     let mut dims = None;
+    let (mut nan_count, mut first_nan) = (0, None);
     loop {
         let ct = dec.colortype().map_err(|e| tiff_err(path, e))?;
         if !matches!(ct, tiff::ColorType::Gray(_)) {
@@ -212,6 +245,16 @@ fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
             ));
         }
         let img = dec.read_image().map_err(|e| tiff_err(path, e))?;
+        let page_nans: Vec<usize> = match &img {
+            DecodingResult::F32(v) => (0..v.len()).filter(|&q| v[q].is_nan()).collect(),
+            DecodingResult::F64(v) => (0..v.len()).filter(|&q| v[q].is_nan()).collect(),
+            _ => Vec::new(),
+        };
+        if let Some(&q) = page_nans.first() {
+            // Page = x, row = y, column = z (tifffile.imread's axis order).
+            first_nan.get_or_insert([pages.len(), q / w as usize, q % w as usize]);
+            nan_count += page_nans.len();
+        }
         let page: Vec<bool> = match img {
             DecodingResult::U8(v) => v.iter().map(|x| *x != 0).collect(),
             DecodingResult::U16(v) => v.iter().map(|x| *x != 0).collect(),
@@ -232,6 +275,9 @@ fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
             break;
         }
         dec.next_image().map_err(|e| tiff_err(path, e))?;
+    }
+    if let Some(first) = first_nan {
+        return Err(nan_error(path, nan_count, first));
     }
     let (w, h) = dims.unwrap_or((0, 0));
     // tifffile.imread: array[page, row, col]; rows are width-fastest.
@@ -283,12 +329,20 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
             ),
         ));
     }
-    let nonzero = |q: usize| -> bool {
+    // Floats as f64 (exact for f32); integers only need "any byte nonzero".
+    let float = |q: usize| -> Option<f64> {
         let b = &bytes[q * size..(q + 1) * size];
         match dtype {
-            "f32" => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) != 0.0,
-            "f64" => f64::from_le_bytes(b.try_into().unwrap_or([0; 8])) != 0.0,
-            _ => b.iter().any(|x| *x != 0),
+            "f32" => Some(f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64),
+            "f64" => Some(f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))),
+            _ => None,
+        }
+    };
+    reject_nan(path, shape, |q| float(q).is_some_and(f64::is_nan))?;
+    let nonzero = |q: usize| -> bool {
+        match float(q) {
+            Some(v) => v != 0.0,
+            None => bytes[q * size..(q + 1) * size].iter().any(|x| *x != 0),
         }
     };
     Ok((shape, c_order_to_grid(shape, nonzero)))

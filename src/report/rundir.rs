@@ -228,9 +228,19 @@ impl RunData {
                     .filter_map(|d| d.as_str().and_then(Axis::parse))
                     .collect();
             }
-        } else {
+        } else if ["dem", "pore", "flow"].iter().any(|s| dir.join(s).is_dir()) {
+            // Stage outputs without the case (e.g. copied out of a run): collect
+            // what is there and say what is missing.
             run.missing
                 .push("case.resolved.toml (run `calsim prepare` first)".to_string());
+        } else {
+            // Neither a case nor any stage output: a wrong path, not a partial run.
+            // Refuse before `collect` creates `results/` in it.
+            return Err(Error::Usage(format!(
+                "{} is not a run directory (no case.resolved.toml, no dem/, pore/ or flow/): run `calsim prepare CASE.toml -o {}` first",
+                dir.display(),
+                dir.display()
+            )));
         }
         if run.case_name.is_empty() {
             run.case_name = dir
@@ -403,8 +413,12 @@ mod tests {
     }
 
     #[test]
-    fn empty_dir_lists_everything_missing() {
+    fn empty_dir_is_not_a_run_and_a_bare_stage_dir_lists_everything_missing() {
         let t = tempfile::tempdir().unwrap();
+        let e = RunData::load(t.path()).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("calsim prepare"), "{e}");
+        std::fs::create_dir(t.path().join("dem")).unwrap();
         let r = RunData::load(t.path()).unwrap();
         assert!(r.degrees.is_empty());
         assert!(r.missing.iter().any(|m| m.contains("case.resolved.toml")));

@@ -227,10 +227,11 @@ fn flow_side(
 /// When permeability rows of the flow part fail, say how well the pore voxels
 /// resolve the particles: on the same voxels the native MAC scheme and
 /// OpenFOAM's collocated scheme differ at throats one or two voxels wide, by
-/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo and
-/// about half that at 20 (`docs/validation-openfoam.md`, "Native vs OpenFOAM on
-/// the demo packing"). The verdict stays a failure: this only tells the user
-/// what to change to make the check meaningful.
+/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo; the gap
+/// halves each time the voxel does (z: 13 / 5.9 / 2.6 % at 0 %, 16 / 9.4 / 4.2 %
+/// at 30 % for 10 / 20 / 40 voxels per diameter; `docs/validation-openfoam.md`,
+/// "Down to 0.25 µm, one bed"). The verdict stays a failure: this only tells the
+/// user what to change to make the check meaningful.
 fn permeability_resolution_note(case: &Case, tables: &[(String, CrossvalTable)]) -> Option<String> {
     let k_failed = tables.iter().any(|(part, t)| {
         part == "flow" && t.failures().iter().any(|r| r.quantity == "permeability_m2")
@@ -243,13 +244,21 @@ fn permeability_resolution_note(case: &Case, tables: &[(String, CrossvalTable)])
     Some(format!(
         "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
          At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
-         (measured: 13 % along z at 10 voxels per diameter, 6 % at 20); the 2 % agreement needs \
-         about 40 voxels per diameter (pore.voxel_size_um = {:.2}). See docs/validation-openfoam.md.",
+         (measured on the demo along z: 13 / 5.9 / 2.6 % at 0 % and 16 / 9.4 / 4.2 % at 30 % for \
+         10 / 20 / 40 voxels per diameter; along x 2.0 / 1.2 / 0.6 % at 0 %). The gap halves with \
+         the voxel: the 2 % agreement needs about 50–80 voxels per diameter \
+         (pore.voxel_size_um = {}–{}). See docs/validation-openfoam.md.",
         d_m / h_m,
         d_m * 1e6,
         case.pore.voxel_size_um,
-        d_m * 1e6 / 40.0
+        round_to_thousandths(d_m * 1e6 / 50.0),
+        round_to_thousandths(d_m * 1e6 / 80.0)
     ))
+}
+
+/// A voxel size in µm as a user would type it (0.125, not 0.12 or 0.12500).
+fn round_to_thousandths(um: f64) -> f64 {
+    (um * 1000.0).round() / 1000.0
 }
 
 /// Run only the pore stage in a crossval DEM directory whose DEM outputs were written directly.
