@@ -89,6 +89,20 @@ fn good_case_files_prepare() {
     }
 }
 
+/// `calsim prepare CASE -o RUN`, which must succeed; its stderr (the warnings).
+fn prepare_ok(case: &Path, run: &Path) -> String {
+    let out = calsim()
+        .args(["prepare"])
+        .arg(case)
+        .arg("-o")
+        .arg(run)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{}: {stderr}", case.display());
+    stderr
+}
+
 /// A voxel size whose grid cannot fit in this machine's memory prepares (the case is valid)
 /// but warns with the estimate and the voxel size that would fit; the demo's own does not.
 #[test]
@@ -109,15 +123,7 @@ fn a_voxel_size_too_fine_for_the_memory_warns_at_prepare() {
             text.replace("voxel_size_um = 1.0", &format!("voxel_size_um = {voxel}")),
         )
         .unwrap();
-        let out = calsim()
-            .args(["prepare"])
-            .arg(&case)
-            .arg("-o")
-            .arg(tmp.path().join(format!("run-{voxel}")))
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{stderr}");
+        let stderr = prepare_ok(&case, &tmp.path().join(format!("run-{voxel}")));
         let warned = stderr.contains("pore.voxel_size_um") && stderr.contains("GiB");
         assert_eq!(warned, warns, "voxel {voxel}: {stderr}");
         if warns {
@@ -141,15 +147,7 @@ fn volume_fractions_not_summing_to_one_warn_at_prepare() {
     ] {
         let case = tmp.path().join(format!("{name}.toml"));
         std::fs::write(&case, text.replace(table, sizes)).unwrap();
-        let out = calsim()
-            .args(["prepare"])
-            .arg(&case)
-            .arg("-o")
-            .arg(tmp.path().join(format!("run-{name}")))
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{stderr}");
+        let stderr = prepare_ok(&case, &tmp.path().join(format!("run-{name}")));
         let warned = stderr.contains("particles.diameter_um") && stderr.contains("sum to 1.1");
         assert_eq!(warned, warns, "{name}: {stderr}");
     }
