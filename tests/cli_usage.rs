@@ -70,3 +70,13 @@ fn collect_in_a_directory_that_is_no_run_refuses_and_writes_nothing() {
     assert_usage_error(&out, &["is not a run directory", "calsim prepare"]);
     assert!(!t.path().join("results").exists());
 }
+
+#[test]
+fn zero_jobs_is_refused_with_the_fix() {
+    let t = tempfile::tempdir().unwrap();
+    let out = calsim(&["run", s(t.path()), "--jobs", "0"]);
+    assert_usage_error(&out, &["--jobs", "must be at least 1"]);
+    let image = t.path().join("image.npy");
+    let out = calsim(&["transport", s(&image), "--voxel-size", "1e-6", "-j", "0"]);
+    assert_usage_error(&out, &["--jobs", "must be at least 1"]);
+}

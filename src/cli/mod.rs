@@ -116,7 +116,7 @@ pub enum Command {
         #[arg(long, value_enum)]
         cell: Option<CellEngineArg>,
         /// Independent items (degrees, directions) run concurrently.
-        #[arg(long, short = 'j', default_value_t = 1)]
+        #[arg(long, short = 'j', default_value_t = 1, value_parser = parse_jobs)]
         jobs: usize,
         /// Stop after this stage.
         #[arg(long, value_enum)]
@@ -201,7 +201,7 @@ pub enum Command {
         #[arg(long)]
         workdir: Option<PathBuf>,
         /// Threads / MPI ranks.
-        #[arg(long, short = 'j', default_value_t = 2)]
+        #[arg(long, short = 'j', default_value_t = 2, value_parser = parse_jobs)]
         jobs: usize,
     },
 
@@ -241,4 +241,14 @@ pub enum Command {
 pub enum BoundaryArg {
     Periodic,
     InletOutlet,
+}
+
+/// `--jobs` must be a positive count: 0 would mean "no worker", which is refused
+/// with the fix instead of running serially without saying so.
+fn parse_jobs(s: &str) -> std::result::Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1 (how many items or threads run at once)".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("{s:?} is not a whole number of jobs (e.g. 2)")),
+    }
 }
