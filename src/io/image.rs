@@ -152,19 +152,23 @@ fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
 /// solid, but a NaN is usually a masked or failed region of a reconstruction,
 /// which the user should decide about. `is_nan(q)` tests C-order element `q`.
 fn reject_nan(path: &Path, shape: [usize; 3], is_nan: impl Fn(usize) -> bool) -> Result<()> {
-    let n = shape[0] * shape[1] * shape[2];
-    let mut nans = (0..n).filter(|&q| is_nan(q));
-    match nans.next() {
+    match nan_scan(shape[0] * shape[1] * shape[2], is_nan) {
         None => Ok(()),
-        Some(q) => {
+        Some((q, count)) => {
             let first = [
                 q / (shape[1] * shape[2]),
                 (q / shape[2]) % shape[1],
                 q % shape[2],
             ];
-            Err(nan_error(path, 1 + nans.count(), first))
+            Err(nan_error(path, count, first))
         }
     }
+}
+
+/// The first of elements `0..n` for which `is_nan` holds and how many do, if any.
+fn nan_scan(n: usize, is_nan: impl Fn(usize) -> bool) -> Option<(usize, usize)> {
+    let mut nans = (0..n).filter(|&q| is_nan(q));
+    nans.next().map(|first| (first, 1 + nans.count()))
 }
 
 fn nan_error(path: &Path, count: usize, [x, y, z]: [usize; 3]) -> Error {
@@ -245,15 +249,15 @@ fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
             ));
         }
         let img = dec.read_image().map_err(|e| tiff_err(path, e))?;
-        let page_nans: Vec<usize> = match &img {
-            DecodingResult::F32(v) => (0..v.len()).filter(|&q| v[q].is_nan()).collect(),
-            DecodingResult::F64(v) => (0..v.len()).filter(|&q| v[q].is_nan()).collect(),
-            _ => Vec::new(),
+        let page_nans = match &img {
+            DecodingResult::F32(v) => nan_scan(v.len(), |q| v[q].is_nan()),
+            DecodingResult::F64(v) => nan_scan(v.len(), |q| v[q].is_nan()),
+            _ => None,
         };
-        if let Some(&q) = page_nans.first() {
+        if let Some((q, count)) = page_nans {
             // Page = x, row = y, column = z (tifffile.imread's axis order).
             first_nan.get_or_insert([pages.len(), q / w as usize, q % w as usize]);
-            nan_count += page_nans.len();
+            nan_count += count;
         }
         let page: Vec<bool> = match img {
             DecodingResult::U8(v) => v.iter().map(|x| *x != 0).collect(),
