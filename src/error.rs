@@ -146,6 +146,17 @@ impl Error {
         }
     }
 
+    /// A directory given as a run directory that `calsim prepare` did not make:
+    /// `lacks` says what is missing (e.g. "no case.resolved.toml"). One wording
+    /// for `run`, `status`, `crossval`, `collect` and `archive` (exit 2).
+    pub fn not_a_run_dir(dir: &std::path::Path, lacks: &str) -> Self {
+        Error::Usage(format!(
+            "{} is not a run directory ({lacks}): run `calsim prepare CASE.toml -o {}` first",
+            dir.display(),
+            dir.display()
+        ))
+    }
+
     /// Shorthand for a failed stage.
     pub fn stage(stage: impl Into<String>, message: impl Into<String>) -> Self {
         Error::Stage {

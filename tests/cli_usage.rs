@@ -72,6 +72,28 @@ fn collect_in_a_directory_that_is_no_run_refuses_and_writes_nothing() {
 }
 
 #[test]
+fn every_command_on_a_run_says_the_same_when_the_directory_is_no_run() {
+    let t = tempfile::tempdir().unwrap();
+    let archive = t.path().join("a.tar.zst");
+    let commands: [&[&str]; 4] = [
+        &["run", s(t.path())],
+        &["status", s(t.path())],
+        &["crossval", s(t.path())],
+        &["archive", s(t.path()), "-o", s(&archive)],
+    ];
+    for args in commands {
+        let out = calsim(args);
+        assert_usage_error(
+            &out,
+            &["is not a run directory", "calsim prepare CASE.toml -o"],
+        );
+    }
+    // Nothing was written: no archive, no stage directory, no lock left behind.
+    let left: Vec<_> = std::fs::read_dir(t.path()).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
 fn zero_jobs_is_refused_with_the_fix() {
     let t = tempfile::tempdir().unwrap();
     let out = calsim(&["run", s(t.path()), "--jobs", "0"]);

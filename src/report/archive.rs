@@ -183,10 +183,7 @@ fn walk(root: &Path) -> Result<Vec<String>> {
 pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveInfo> {
     let run = RunData::load(run_dir)?;
     if !run_dir.join("case.resolved.toml").is_file() {
-        return Err(Error::input(
-            run_dir,
-            "no case.resolved.toml: not a prepared run directory (run `calsim prepare` first)",
-        ));
+        return Err(Error::not_a_run_dir(run_dir, "no case.resolved.toml"));
     }
     // Never archive the archive itself (`-o` inside the run directory).
     let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))

@@ -236,11 +236,10 @@ impl RunData {
         } else {
             // Neither a case nor any stage output: a wrong path, not a partial run.
             // Refuse before `collect` creates `results/` in it.
-            return Err(Error::Usage(format!(
-                "{} is not a run directory (no case.resolved.toml, no dem/, pore/ or flow/): run `calsim prepare CASE.toml -o {}` first",
-                dir.display(),
-                dir.display()
-            )));
+            return Err(Error::not_a_run_dir(
+                dir,
+                "no case.resolved.toml, no dem/, pore/ or flow/",
+            ));
         }
         if run.case_name.is_empty() {
             run.case_name = dir

@@ -63,11 +63,7 @@ pub struct RunReport {
 pub fn load_resolved(run_dir: &RunDir) -> Result<Case> {
     let path = run_dir.resolved_case();
     if !path.is_file() {
-        return Err(Error::Usage(format!(
-            "{} is not a prepared run directory (no case.resolved.toml): run `calsim prepare CASE.toml -o {}` first",
-            run_dir.root.display(),
-            run_dir.root.display()
-        )));
+        return Err(Error::not_a_run_dir(&run_dir.root, "no case.resolved.toml"));
     }
     let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     Ok(parse_case(&text, &path)?.case)
