@@ -1170,6 +1170,10 @@ fn ensemble_rows(pks: &[calsim::model::Packing], body_volume_m3: f64) -> Vec<[f6
 /// LIGGGHTS' 30 % pressure above 1e8 Pa on every bed (the bed carries load), and no
 /// criterion *failed*. An undecided outcome is printed, not asserted. The 10 and 20 %
 /// pressure statistics are printed as data (not 6c criteria).
+///
+/// Measured (docs/dem.md, "both engines from fresh contacts"): seeds 1–72 with
+/// `CALSIM_ENSEMBLE_FRESH=1`, run in five batches and pooled: 30 % pressure ratio 1.014
+/// (95 % interval 0.950 … 1.083), met; inclination +0.01° ± 0.37°, met.
 #[test]
 #[ignore]
 fn multisphere_ensemble() {
