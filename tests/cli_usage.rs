@@ -91,6 +91,17 @@ fn every_command_on_a_run_says_the_same_when_the_directory_is_no_run() {
     // Nothing was written: no archive, no stage directory, no lock left behind.
     let left: Vec<_> = std::fs::read_dir(t.path()).unwrap().collect();
     assert!(left.is_empty(), "{left:?}");
+    // A path that does not exist gets the same message, saying so.
+    let missing = t.path().join("no-such-run");
+    let out = calsim(&["collect", s(&missing)]);
+    assert_usage_error(
+        &out,
+        &[
+            "no-such-run is not a run directory (does not exist)",
+            "calsim prepare",
+        ],
+    );
+    assert!(!missing.exists());
 }
 
 #[test]

@@ -186,10 +186,7 @@ impl RunData {
     /// Read everything the report needs from `dir`.
     pub fn load(dir: &Path) -> Result<RunData> {
         if !dir.is_dir() {
-            return Err(Error::input(
-                dir,
-                "not a run directory (does not exist); create one with `calsim prepare CASE.toml`",
-            ));
+            return Err(Error::not_a_run_dir(dir, "does not exist"));
         }
         let mut run = RunData {
             dir: dir.to_path_buf(),
