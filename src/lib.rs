@@ -14,6 +14,7 @@
 //! - [`workflow`]: run directories, stages, manifests, locks, prepare/run/status.
 //! - [`io`]: file formats (images, dumps, OpenFOAM fields, VTK).
 //! - [`report`]: results tables, plots, cross-validation, archives.
+//! - [`study`]: study directories (cases × realisations): prepare, executors, status, aggregate.
 //! - [`cli`]: command-line definitions (the binary in `main.rs` only parses and dispatches).
 //! - [`huge_pages`]: the binary's global allocator (transparent huge pages for large blocks).
 //!
@@ -33,6 +34,7 @@ pub mod metrics;
 pub mod model;
 pub mod pore;
 pub mod report;
+pub mod study;
 pub mod workflow;
 
 pub use error::{Error, Result};

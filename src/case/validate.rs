@@ -179,6 +179,12 @@ fn estimated_voxels(case: &Case) -> Option<f64> {
     (voxels.is_finite() && voxels > 0.0).then_some(voxels)
 }
 
+/// Estimated peak memory of one native flow solve of `case`, bytes (the estimate
+/// behind the memory warning above); `None` when the case's numbers do not allow one.
+pub fn estimated_flow_memory_bytes(case: &Case) -> Option<f64> {
+    estimated_voxels(case).map(|v| v * FLOW_BYTES_PER_VOXEL)
+}
+
 /// Physical memory from `/proc/meminfo` (`MemTotal`); `None` where it cannot be read.
 fn physical_memory_bytes() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;

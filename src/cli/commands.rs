@@ -62,6 +62,11 @@ impl From<StageArg> for Stage {
 
 /// Run one command.
 pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Result<ExitStatus> {
+    // Study directories and study files have their own paths (`cli::study`).
+    let command = match super::study::execute(command, out, err)? {
+        Ok(code) => return Ok(code),
+        Err(command) => command,
+    };
     match command {
         Command::Presets => {
             w(
@@ -120,6 +125,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             case,
             out: dir,
             force,
+            ..
         } => {
             let p = prepare(&case, dir.as_deref(), force)?;
             for warning in &p.warnings {
@@ -148,12 +154,13 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             stop_after,
             force,
             quiet,
+            ..
         } => {
             let opts = RunOptions {
                 dem: dem.map(Into::into),
                 flow: flow.map(Into::into),
                 cell: cell.map(Into::into),
-                jobs: jobs.max(1),
+                jobs: jobs.unwrap_or(1),
                 stop_after: stop_after.map(Into::into),
                 force,
                 quiet,

@@ -4,6 +4,7 @@
 //! engine flags override the case file, which overrides the presets.
 
 pub mod commands;
+pub mod study;
 pub mod tables;
 pub mod transport;
 
@@ -99,6 +100,10 @@ pub enum Command {
         /// Re-prepare a directory that holds a different case (finished stages are discarded).
         #[arg(long)]
         force: bool,
+        /// Write a study directory of N realisations (seeds seed, seed + 1, …), one run
+        /// directory each (r01 … rNN). A study file (a `[study]` table) always gives a study.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        realisations: Option<u32>,
     },
 
     /// Run the stages of a prepared run directory (finished items are skipped).
@@ -115,9 +120,10 @@ pub enum Command {
         /// Cell-model engine (overrides the case file; default none).
         #[arg(long, value_enum)]
         cell: Option<CellEngineArg>,
-        /// Independent items (degrees, directions) run concurrently.
-        #[arg(long, short = 'j', default_value_t = 1, value_parser = parse_jobs)]
-        jobs: usize,
+        /// Independent items (degrees, directions; a study's members) run concurrently
+        /// [default: 1 for a run directory, the cores for a study directory].
+        #[arg(long, short = 'j', value_parser = parse_jobs)]
+        jobs: Option<usize>,
         /// Stop after this stage.
         #[arg(long, value_enum)]
         stop_after: Option<StageArg>,
@@ -127,6 +133,12 @@ pub enum Command {
         /// No progress bars.
         #[arg(long, short = 'q')]
         quiet: bool,
+        /// Where a study directory's items run.
+        #[arg(long, value_enum, default_value = "local")]
+        executor: ExecutorArg,
+        /// Extra `sbatch` arguments for `--executor slurm`, e.g. "--qos=short".
+        #[arg(long, allow_hyphen_values = true)]
+        slurm_args: Option<String>,
     },
 
     /// Write RUNDIR/results/ (CSV, JSON, plots, VTK) from the finished stages;
@@ -234,6 +246,15 @@ pub enum Command {
         #[arg(short = 'o', long = "out")]
         out: Option<PathBuf>,
     },
+}
+
+/// Executor of `calsim run` on a study directory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExecutorArg {
+    /// This machine: members concurrently up to `--jobs`, within its memory.
+    Local,
+    /// A Slurm cluster: one job array per stage with `afterok` dependencies.
+    Slurm,
 }
 
 /// Boundary condition in the flow direction for `calsim transport`.

@@ -146,13 +146,13 @@ pub fn is_field_file(rel: &str) -> bool {
 }
 
 /// The run lock and half-written temporary files (`.name.tmp-PID`) are not run content.
-fn is_transient(rel: &str) -> bool {
+pub(crate) fn is_transient(rel: &str) -> bool {
     let name = rel.rsplit('/').next().unwrap_or(rel);
     rel == ".calsim.lock" || (name.starts_with('.') && name.contains(".tmp-"))
 }
 
 /// Regular files under `root`, relative, `/`-separated, sorted.
-fn walk(root: &Path) -> Result<Vec<String>> {
+pub(crate) fn walk(root: &Path) -> Result<Vec<String>> {
     fn rec(root: &Path, dir: &Path, out: &mut Vec<String>) -> Result<()> {
         let rd = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
         for e in rd {
@@ -249,7 +249,7 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
     })
 }
 
-fn write_archive(run_dir: &Path, tmp: &Path, manifest: &ArchiveManifest) -> Result<()> {
+pub(crate) fn write_archive(run_dir: &Path, tmp: &Path, manifest: &ArchiveManifest) -> Result<()> {
     let io = |e: std::io::Error| Error::io(tmp, e);
     let file = std::fs::File::create(tmp).map_err(io)?;
     let enc =

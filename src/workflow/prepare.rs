@@ -3,7 +3,7 @@
 use super::manifest::{write_atomic, write_json_atomic};
 use super::plan::Plan;
 use super::rundir::RunDir;
-use crate::case::{load_case, resolved};
+use crate::case::{load_case, resolved, Case};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -26,7 +26,17 @@ pub fn default_run_dir(name: &str) -> PathBuf {
 /// Prepare `case_path` into `out` (or `runs/<name>`).
 pub fn prepare(case_path: &Path, out: Option<&Path>, force: bool) -> Result<Prepared> {
     let loaded = load_case(case_path)?;
-    let case = loaded.case;
+    prepare_case(loaded.case, loaded.warnings, out, force)
+}
+
+/// Prepare an already loaded and validated `case` (a study's members are cases
+/// derived from a file: another seed, overrides); `warnings` are passed through.
+pub fn prepare_case(
+    case: Case,
+    warnings: Vec<String>,
+    out: Option<&Path>,
+    force: bool,
+) -> Result<Prepared> {
     let root = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| default_run_dir(&case.name));
@@ -63,7 +73,7 @@ pub fn prepare(case_path: &Path, out: Option<&Path>, force: bool) -> Result<Prep
     let rendered = super::engines::render_external_inputs(&case, &run_dir)?;
     Ok(Prepared {
         run_dir,
-        warnings: loaded.warnings,
+        warnings,
         rendered,
         unchanged,
     })

@@ -204,15 +204,15 @@ pub fn write_dem_outputs(run_dir: &RunDir, out: &engines::DemStageOutput) -> Res
 }
 
 /// Run `work` over `items` on `jobs` workers; each worker gets a rayon pool
-/// with its share of the cores. Results come back in item order.
+/// with its share of the cores of the pool the run is in (the global pool, or a
+/// study member's share when several members run at once). Results come back in
+/// item order.
 fn for_each_item<T: Sync, R: Send>(
     items: &[T],
     jobs: usize,
     work: impl Fn(&T, usize) -> R + Sync,
 ) -> Vec<R> {
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let cores = rayon::current_num_threads().max(1);
     let jobs = jobs.clamp(1, items.len().max(1));
     let threads = (cores / jobs).max(1);
     let next = AtomicUsize::new(0);

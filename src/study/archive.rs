@@ -1,0 +1,184 @@
+//! Archives of a study directory and their reproduction.
+//!
+//! [`create_study_archive`] writes the same `.tar.zst` layout as `calsim archive`
+//! on one run (`hashes.json` and `MANIFEST.blake3` first, sorted entries,
+//! deterministic headers), over the whole study directory: `study.json`, every
+//! member and the study's `results/`. `calsim verify` checks it unchanged.
+//! [`reproduce_study`] unpacks one, re-prepares and re-runs every member from its
+//! resolved case with the engines its manifests record, and compares each member
+//! with the rules of a single run's reproduction (native bit-identical, external
+//! within the crossval tolerances).
+
+use super::index::StudyDir;
+use crate::case::{cell::CellEngine, DemEngine, FlowEngine};
+use crate::report::archive::{
+    compare_results, hash_file, is_field_file, is_transient, unpack, walk, write_archive,
+    ArchiveInfo, ArchiveManifest, FileHash, ReproduceReport, ARCHIVE_SCHEMA, B3SUMS_FILE,
+    CASE_SCHEMA, FORMAT, HASHES_FILE,
+};
+use crate::report::rundir::RunData;
+use crate::workflow::crossval::tolerances;
+use crate::workflow::prepare::prepare;
+use crate::workflow::run::{load_resolved, run, RunOptions};
+use crate::workflow::{RunDir, Stage};
+use crate::{Error, Result};
+use std::path::Path;
+
+/// Pack the study directory `dir` into `out` (flow fields only `with_fields`).
+pub fn create_study_archive(dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveInfo> {
+    let study = StudyDir::new(dir);
+    let index = study.load()?;
+    let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
+        .ok()
+        .and_then(|d| out.file_name().map(|n| d.join(n)));
+    let root_abs = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
+    let mut engines = Vec::new();
+    for m in &index.members {
+        let run = RunData::load(&study.member(m).root)?;
+        for mut e in crate::report::results::provenance(&run).engines {
+            e.item = if e.item.is_empty() {
+                m.dir.clone()
+            } else {
+                format!("{}/{}", m.dir, e.item)
+            };
+            engines.push(e);
+        }
+    }
+    engines.sort_by(|a, b| (&a.item, &a.stage).cmp(&(&b.item, &b.stage)));
+    let mut files = Vec::new();
+    let mut omitted = Vec::new();
+    let mut bytes_in = 0;
+    for rel in walk(dir)? {
+        if out_abs.as_deref() == Some(root_abs.join(&rel).as_path()) {
+            continue;
+        }
+        if rel == HASHES_FILE || rel == B3SUMS_FILE || is_transient(&rel) {
+            continue;
+        }
+        // Transient and field files are judged by their path inside their member.
+        let in_member = index
+            .members
+            .iter()
+            .find_map(|m| rel.strip_prefix(&format!("{}/", m.dir)))
+            .unwrap_or(&rel);
+        if is_transient(in_member) {
+            continue;
+        }
+        if !with_fields && is_field_file(in_member) {
+            omitted.push(rel);
+            continue;
+        }
+        let (size, blake3) = hash_file(&dir.join(&rel))?;
+        bytes_in += size;
+        files.push(FileHash {
+            path: rel,
+            size,
+            blake3,
+        });
+    }
+    let manifest = ArchiveManifest {
+        format: FORMAT.to_string(),
+        archive_schema: ARCHIVE_SCHEMA,
+        case_schema: Some(CASE_SCHEMA),
+        calsim_version: crate::VERSION.to_string(),
+        case: format!("study {}", index.name),
+        with_fields,
+        engines,
+        files,
+        omitted,
+    };
+    if let Some(parent) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+    }
+    let tmp = out.with_extension("tmp-calsim");
+    if let Err(e) = write_archive(dir, &tmp, &manifest) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
+    let bytes_out = std::fs::metadata(out).map_err(|e| Error::io(out, e))?.len();
+    Ok(ArchiveInfo {
+        path: out.to_path_buf(),
+        manifest,
+        bytes_in,
+        bytes_out,
+    })
+}
+
+/// Does the archive hold a study directory (rather than one run)?
+pub fn is_study_archive(manifest: &ArchiveManifest) -> bool {
+    manifest
+        .files
+        .iter()
+        .any(|f| f.path == super::index::INDEX_FILE)
+}
+
+/// Reproduce an unpacked study archive (`archived`, already verified and unpacked)
+/// into `rerun`; the members' comparisons in one report (each value named by its member).
+pub fn reproduce_study(
+    manifest: &ArchiveManifest,
+    archived: &Path,
+    rerun: &Path,
+) -> Result<ReproduceReport> {
+    let study = StudyDir::new(archived);
+    let index = study.load()?;
+    let mut items = Vec::new();
+    for m in &index.members {
+        let prefix = format!("{}/", m.dir);
+        let engine = |stage: &str| {
+            manifest
+                .engines
+                .iter()
+                .find(|e| e.stage == stage && (e.item == m.dir || e.item.starts_with(&prefix)))
+                .map(|e| e.engine.clone())
+        };
+        let opts = RunOptions {
+            dem: Some(match engine("dem").as_deref() {
+                Some("liggghts") => DemEngine::Liggghts,
+                _ => DemEngine::Native,
+            }),
+            flow: Some(match engine("flow").as_deref() {
+                Some("openfoam") => FlowEngine::Openfoam,
+                _ => FlowEngine::Native,
+            }),
+            cell: Some(match engine("cell").as_deref() {
+                Some("pybamm") => CellEngine::Pybamm,
+                Some("native") => CellEngine::Native,
+                _ => CellEngine::None,
+            }),
+            // Re-run as far as the archived member got (a study stopped after pore stays so).
+            stop_after: [Stage::Cell, Stage::Flow, Stage::Pore, Stage::Dem]
+                .into_iter()
+                .find(|s| engine(s.name()).is_some())
+                .filter(|s| *s != Stage::Cell),
+            quiet: true,
+            ..RunOptions::default()
+        };
+        let from = RunDir::new(archived.join(&m.dir));
+        let to = rerun.join(&m.dir);
+        let case = load_resolved(&from)?;
+        prepare(&from.resolved_case(), Some(&to), true)?;
+        run(&RunDir::new(&to), &opts)?;
+        let report = compare_results(&from.root, &to, &tolerances(&case))?;
+        items.extend(report.items.into_iter().map(|mut i| {
+            i.what = format!("{}: {}", m.dir, i.what);
+            i
+        }));
+    }
+    // The re-run is a study directory too: `calsim collect` works on it.
+    StudyDir::new(rerun).write(&index)?;
+    Ok(ReproduceReport { items })
+}
+
+/// `calsim reproduce` on a study archive: unpack into `DIR/archived`, re-run into `DIR/rerun`.
+pub fn reproduce_study_archive(archive: &Path, dir: &Path) -> Result<ReproduceReport> {
+    let archived = dir.join("archived");
+    let rerun = dir.join("rerun");
+    for d in [&archived, &rerun] {
+        if d.exists() {
+            std::fs::remove_dir_all(d).map_err(|e| Error::io(d, e))?;
+        }
+    }
+    let manifest = unpack(archive, &archived)?;
+    reproduce_study(&manifest, &archived, &rerun)
+}

@@ -1,0 +1,553 @@
+//! The Slurm executor: a study's members as one job array per stage,
+//! submitted with `sbatch --parsable`, watched with `squeue`, on any Slurm cluster.
+//!
+//! - Stage k's array has one task per member (task i = member i of `study.json`);
+//!   each task runs `calsim run MEMBER --stop-after STAGE` (the items the member has
+//!   already finished are skipped as current). Task i of a stage depends on task i
+//!   of the stage before with `--dependency=aftercorr:<array>` (the per-task form of
+//!   `afterok`), so a failed member stops only its own later stages.
+//! - State comes from `squeue -r -t all` (one line per array task, finished ones
+//!   included while `MinJobAge` keeps them): `sacct` says nothing without accounting,
+//!   and `sbatch --wait` polls coarsely.
+//! - A task whose dependency failed stays PENDING with reason
+//!   `DependencyNeverSatisfied` forever (Slurm 22.05): it is cancelled with `scancel`
+//!   and its member's items of that stage get a `failure.json` saying why.
+//! - The job ids go to `STUDYDIR/slurm/jobs.json` as soon as each array is submitted:
+//!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
+//!   to arrays still queued or running and to finished ones, and submits again only
+//!   the stages whose array failed, was cancelled or is unknown to Slurm.
+//! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
+
+use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
+use crate::engine::tools::which;
+use crate::workflow::lock::RunLock;
+use crate::workflow::manifest::{
+    read_json, write_atomic, write_failure, write_json_atomic, Manifest,
+};
+use crate::workflow::run::{load_resolved, RunOptions};
+use crate::workflow::{format_degree, RunDir, Stage};
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Duration;
+
+/// How often the queue is polled.
+const POLL: Duration = Duration::from_millis(1000);
+
+/// One submitted job array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArrayRecord {
+    pub stage: Stage,
+    pub job_id: String,
+    /// Member directories, by task index.
+    pub members: Vec<String>,
+    /// The array this one depends on (task by task).
+    pub after: Option<String>,
+    /// The `sbatch` command line.
+    pub command: Vec<String>,
+}
+
+/// `STUDYDIR/slurm/jobs.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct JobsFile {
+    /// Current array per stage (earlier submissions in `history`).
+    pub arrays: Vec<ArrayRecord>,
+    #[serde(default)]
+    pub history: Vec<ArrayRecord>,
+}
+
+/// The state of one array task.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TaskState {
+    pub state: String,
+    pub reason: String,
+}
+
+impl TaskState {
+    fn finished(&self) -> bool {
+        !matches!(
+            self.state.as_str(),
+            "PENDING"
+                | "RUNNING"
+                | "CONFIGURING"
+                | "COMPLETING"
+                | "SUSPENDED"
+                | "REQUEUED"
+                | "RESIZING"
+                | "SIGNALING"
+                | "STAGE_OUT"
+        )
+    }
+    fn ok(&self) -> bool {
+        self.state == "COMPLETED"
+    }
+}
+
+/// What the executor needs from the environment: the Slurm commands.
+fn require_tools() -> Result<()> {
+    for tool in ["sbatch", "squeue", "scancel"] {
+        if which(tool).is_none() {
+            return Err(Error::Usage(format!(
+                "{tool} not found on PATH: --executor slurm needs the Slurm client commands (sbatch, squeue, scancel) of a running cluster; on Debian `apt-get install slurm-client`, or for a one-node cluster here `scripts/start-slurm.sh`; or use --executor local"
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn run_cmd(cmd: &mut Command, what: &str) -> Result<String> {
+    let out = cmd
+        .output()
+        .map_err(|e| Error::stage("slurm", format!("cannot run {what}: {e}")))?;
+    if !out.status.success() {
+        return Err(Error::Solver {
+            command: what.into(),
+            status: format!("{}", out.status),
+            log: PathBuf::from("-"),
+            tail: format!(
+                "{}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            ),
+        });
+    }
+    Ok(String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// States of the tasks of `job_id` by task index; `None` when Slurm does not know the job.
+pub fn query_array(job_id: &str) -> Result<Option<BTreeMap<usize, TaskState>>> {
+    let out = Command::new("squeue")
+        .args(["-h", "-r", "-t", "all", "-j", job_id, "-o", "%F|%K|%T|%r"])
+        .output()
+        .map_err(|e| Error::stage("slurm", format!("cannot run squeue: {e}")))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        if err.contains("Invalid job id") {
+            return Ok(None);
+        }
+        return Err(Error::stage(
+            "slurm",
+            format!("squeue -j {job_id} failed: {err}"),
+        ));
+    }
+    let mut tasks = BTreeMap::new();
+    for line in text.lines() {
+        let f: Vec<&str> = line.trim().split('|').collect();
+        if f.len() < 4 || f[0] != job_id {
+            continue;
+        }
+        if let Ok(i) = f[1].parse::<usize>() {
+            tasks.insert(
+                i,
+                TaskState {
+                    state: f[2].to_string(),
+                    reason: f[3].to_string(),
+                },
+            );
+        }
+    }
+    Ok((!tasks.is_empty()).then_some(tasks))
+}
+
+/// The stages a run goes through, in order (cell only when some member runs it).
+fn stages(study: &StudyDir, index: &StudyIndex, opts: &RunOptions) -> Result<Vec<Stage>> {
+    let mut out = Vec::new();
+    let mut cell = false;
+    for m in &index.members {
+        let case = load_resolved(&study.member(m))?;
+        cell |= opts.cell.unwrap_or(case.cell.engine) != crate::case::cell::CellEngine::None;
+    }
+    for s in Stage::ALL {
+        if s == Stage::Cell && !cell {
+            break;
+        }
+        out.push(s);
+        if opts.stop_after == Some(s) {
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// The item directories of `stage` of a member (where `failure.json` goes).
+fn stage_item_dirs(rd: &RunDir, stage: Stage) -> Result<Vec<(String, PathBuf)>> {
+    let case = load_resolved(rd)?;
+    let degrees = &case.calendering.degrees_pct;
+    Ok(match stage {
+        Stage::Dem => vec![(String::new(), rd.dem())],
+        Stage::Pore => degrees
+            .iter()
+            .map(|d| (format_degree(*d), rd.pore(*d)))
+            .collect(),
+        Stage::Flow => degrees
+            .iter()
+            .flat_map(|d| {
+                case.flow
+                    .directions
+                    .iter()
+                    .map(move |a| (format!("{}/{a}", format_degree(*d)), rd.flow(*d, *a)))
+            })
+            .collect(),
+        Stage::Cell => degrees
+            .iter()
+            .map(|d| (format_degree(*d), rd.cell(*d)))
+            .collect(),
+    })
+}
+
+/// Record `why` as the failure of every item of `stage` of a member that has not finished.
+fn fail_items(rd: &RunDir, stage: Stage, why: &str) -> Result<()> {
+    for (item, dir) in stage_item_dirs(rd, stage)? {
+        if Manifest::read(&dir).is_some() || dir.join(crate::workflow::manifest::FAILURE).is_file()
+        {
+            continue;
+        }
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+        write_failure(
+            &dir,
+            stage.name(),
+            &item,
+            "slurm",
+            &Error::stage(stage.name(), why),
+        )?;
+    }
+    Ok(())
+}
+
+/// The batch script of one stage: task i runs member i.
+fn write_script(
+    study: &StudyDir,
+    index: &StudyIndex,
+    stage: Stage,
+    opts: &RunOptions,
+) -> Result<PathBuf> {
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::stage("slurm", format!("cannot find the calsim binary: {e}")))?;
+    let root = std::fs::canonicalize(&study.root).map_err(|e| Error::io(&study.root, e))?;
+    let q = |s: &str| format!("'{}'", s.replace('\'', r"'\''"));
+    let members: Vec<String> = index.members.iter().map(|m| q(&m.dir)).collect();
+    let mut args = vec![
+        "run".to_string(),
+        "\"${members[$SLURM_ARRAY_TASK_ID]}\"".to_string(),
+        "--quiet".into(),
+        "--stop-after".into(),
+        stage.name().into(),
+        "--jobs".into(),
+        "\"${SLURM_CPUS_PER_TASK:-1}\"".into(),
+    ];
+    let engine =
+        |flag: &str, v: Option<String>| v.map(|v| vec![flag.to_string(), v]).unwrap_or_default();
+    args.extend(engine(
+        "--dem",
+        opts.dem
+            .map(|e| crate::workflow::engines::dem_engine_name(e).to_string()),
+    ));
+    args.extend(engine(
+        "--flow",
+        opts.flow
+            .map(|e| crate::workflow::engines::flow_engine_name(e).to_string()),
+    ));
+    args.extend(engine("--cell", opts.cell.map(|e| e.name().to_string())));
+    if opts.force {
+        args.push("--force".into());
+    }
+    let script = format!(
+        "#!/bin/bash\n# calsim study {name}: stage {stage}, array task i = member i. Written by `calsim run --executor slurm`.\nset -euo pipefail\nmembers=({members})\ncd {root}\n# Native engines use the cores Slurm gave the task.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} {args}\n",
+        name = index.name,
+        stage = stage.name(),
+        members = members.join(" "),
+        root = q(&root.display().to_string()),
+        exe = q(&exe.display().to_string()),
+        args = args.join(" "),
+    );
+    let path = study.slurm_dir().join(format!("{}.sh", stage.name()));
+    write_atomic(&path, script.as_bytes())?;
+    Ok(path)
+}
+
+/// `sbatch` arguments from the `[slurm]` table, the stage's memory estimate and `--slurm-args`.
+fn sbatch_args(
+    settings: &SlurmSettings,
+    stage: Stage,
+    members: &[Member],
+    extra: Option<&str>,
+) -> Result<Vec<String>> {
+    let mut a = Vec::new();
+    if let Some(p) = &settings.partition {
+        a.push(format!("--partition={p}"));
+    }
+    if let Some(t) = &settings.time {
+        a.push(format!("--time={t}"));
+    }
+    if let Some(acc) = &settings.account {
+        a.push(format!("--account={acc}"));
+    }
+    let cpus = settings.cpus_per_task.unwrap_or(1).max(1);
+    a.push(format!("--cpus-per-task={cpus}"));
+    match &settings.mem {
+        Some(m) => a.push(format!("--mem={m}")),
+        None if stage == Stage::Flow => {
+            // The flow solve's estimate (with a quarter and 1 GiB to spare), so that a
+            // cluster's default memory per CPU does not kill it.
+            let peak = members
+                .iter()
+                .filter_map(|m| m.flow_memory_bytes)
+                .fold(0.0, f64::max);
+            if peak > 0.0 {
+                let mib = (peak * 1.25 / (1u64 << 20) as f64).ceil() as u64 + 1024;
+                a.push(format!("--mem={mib}M"));
+            }
+        }
+        None => {}
+    }
+    if let Some(extra) = extra {
+        a.extend(extra.split_whitespace().map(str::to_string));
+    }
+    Ok(a)
+}
+
+fn submit(
+    study: &StudyDir,
+    index: &StudyIndex,
+    stage: Stage,
+    after: Option<&str>,
+    opts: &RunOptions,
+    extra: Option<&str>,
+) -> Result<ArrayRecord> {
+    let script = write_script(study, index, stage, opts)?;
+    let out_pattern = study.slurm_dir().join(format!("{}-%a.out", stage.name()));
+    let mut args = vec![
+        "--parsable".to_string(),
+        format!("--array=0-{}", index.members.len().saturating_sub(1)),
+        format!("--job-name=calsim-{}-{}", index.name, stage.name()),
+        format!("--output={}", out_pattern.display()),
+    ];
+    if let Some(a) = after {
+        args.push(format!("--dependency=aftercorr:{a}"));
+    }
+    args.extend(sbatch_args(&index.slurm, stage, &index.members, extra)?);
+    args.push(script.display().to_string());
+    let text = run_cmd(Command::new("sbatch").args(&args), "sbatch")?;
+    let job_id = text
+        .trim()
+        .split(';')
+        .next()
+        .unwrap_or("")
+        .trim()
+        .to_string();
+    if job_id.is_empty() || !job_id.chars().all(|c| c.is_ascii_digit()) {
+        return Err(Error::stage(
+            "slurm",
+            format!("sbatch --parsable printed {text:?}, not a job id"),
+        ));
+    }
+    let mut command = vec!["sbatch".to_string()];
+    command.extend(args);
+    Ok(ArrayRecord {
+        stage,
+        job_id,
+        members: index.members.iter().map(|m| m.dir.clone()).collect(),
+        after: after.map(str::to_string),
+        command,
+    })
+}
+
+/// How one member ended under Slurm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlurmOutcome {
+    pub member: String,
+    /// `None` when every stage completed; else what failed.
+    pub failure: Option<String>,
+}
+
+/// Submit (or reconnect to) the arrays of the study and watch them until every task has ended.
+pub fn run_slurm(
+    study: &StudyDir,
+    index: &StudyIndex,
+    opts: &RunOptions,
+    extra: Option<&str>,
+    on_event: &dyn Fn(&str),
+) -> Result<Vec<SlurmOutcome>> {
+    require_tools()?;
+    if index.members.is_empty() {
+        return Ok(Vec::new());
+    }
+    let _lock = RunLock::acquire(&study.lock())?;
+    let dir = study.slurm_dir();
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    let jobs_path = dir.join("jobs.json");
+    let mut jobs: JobsFile = if jobs_path.is_file() {
+        read_json(&jobs_path)?
+    } else {
+        JobsFile::default()
+    };
+    let members: Vec<String> = index.members.iter().map(|m| m.dir.clone()).collect();
+    let stages = stages(study, index, opts)?;
+
+    // Reconnect or submit, stage by stage; a stage submitted anew invalidates the later ones.
+    let mut prev: Option<String> = None;
+    let mut resubmitted = false;
+    for &stage in &stages {
+        let existing = jobs.arrays.iter().position(|a| a.stage == stage);
+        let reuse = match existing.map(|i| &jobs.arrays[i]) {
+            Some(a) if !resubmitted && !opts.force && a.members == members => {
+                match query_array(&a.job_id)? {
+                    // Every task in flight or completed: reconnect.
+                    Some(t) => {
+                        t.len() == members.len() && t.values().all(|s| !s.finished() || s.ok())
+                    }
+                    None => false,
+                }
+            }
+            _ => false,
+        };
+        if reuse {
+            let a = &jobs.arrays[existing.unwrap_or(0)];
+            on_event(&format!("{} array {}: reconnected", stage.name(), a.job_id));
+            prev = Some(a.job_id.clone());
+            continue;
+        }
+        if let Some(i) = existing {
+            let old = jobs.arrays.remove(i);
+            jobs.history.push(old);
+        }
+        resubmitted = true;
+        let rec = submit(study, index, stage, prev.as_deref(), opts, extra)?;
+        on_event(&format!(
+            "{} array {}: submitted ({} tasks)",
+            stage.name(),
+            rec.job_id,
+            members.len()
+        ));
+        prev = Some(rec.job_id.clone());
+        jobs.arrays.push(rec);
+        // Kept at once: an interrupted calsim finds the job ids on its next run.
+        write_json_atomic(&jobs_path, &jobs)?;
+    }
+    write_json_atomic(&jobs_path, &jobs)?;
+
+    // Watch until every task of every stage has ended.
+    let arrays: Vec<ArrayRecord> = stages
+        .iter()
+        .filter_map(|s| jobs.arrays.iter().find(|a| a.stage == *s).cloned())
+        .collect();
+    let mut failures: BTreeMap<usize, String> = BTreeMap::new();
+    loop {
+        let mut all_done = true;
+        for (k, a) in arrays.iter().enumerate() {
+            let Some(tasks) = query_array(&a.job_id)? else {
+                for (i, m) in members.iter().enumerate() {
+                    failures.entry(i).or_insert_with(|| {
+                        format!("{} array {} is unknown to Slurm", a.stage.name(), a.job_id)
+                    });
+                    let _ = m;
+                }
+                continue;
+            };
+            for (i, m) in members.iter().enumerate() {
+                let Some(t) = tasks.get(&i) else { continue };
+                let rd = RunDir::new(study.root.join(m));
+                if t.state == "PENDING" && t.reason == "DependencyNeverSatisfied" {
+                    let before = k.checked_sub(1).map(|j| &arrays[j]);
+                    let why = match before {
+                        Some(b) => format!("cancelled: the {} job {}_{i} of this member did not complete (see {}), so this stage never starts", b.stage.name(), b.job_id, study.slurm_dir().join(format!("{}-{i}.out", b.stage.name())).display()),
+                        None => "cancelled: its dependency never completes".into(),
+                    };
+                    let _ = run_cmd(
+                        Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
+                        "scancel",
+                    );
+                    fail_items(&rd, a.stage, &why)?;
+                    on_event(&format!("{} {}_{i} ({m}): {why}", a.stage.name(), a.job_id));
+                    failures.entry(i).or_insert(why);
+                    continue;
+                }
+                if !t.finished() {
+                    all_done = false;
+                    continue;
+                }
+                if !t.ok() && !failures.contains_key(&i) {
+                    let log = study
+                        .slurm_dir()
+                        .join(format!("{}-{i}.out", a.stage.name()));
+                    let why = format!(
+                        "{} job {}_{i} ended {} ({}); log {}",
+                        a.stage.name(),
+                        a.job_id,
+                        t.state,
+                        t.reason,
+                        log.display()
+                    );
+                    fail_items(&rd, a.stage, &why)?;
+                    on_event(&format!("{m}: {why}"));
+                    failures.insert(i, why);
+                }
+            }
+        }
+        if all_done {
+            break;
+        }
+        std::thread::sleep(POLL);
+    }
+    Ok(members
+        .iter()
+        .enumerate()
+        .map(|(i, m)| SlurmOutcome {
+            member: m.clone(),
+            failure: failures.get(&i).cloned(),
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_and_extra_arguments_reach_sbatch() {
+        let s = SlurmSettings {
+            partition: Some("short".into()),
+            time: Some("01:00:00".into()),
+            mem: None,
+            cpus_per_task: Some(4),
+            account: Some("bat".into()),
+        };
+        let m = Member {
+            dir: "r01".into(),
+            case: "c".into(),
+            realisation: 1,
+            seed: 1,
+            flow_memory_bytes: Some(2.0 * (1u64 << 30) as f64),
+        };
+        let a = sbatch_args(&s, Stage::Flow, &[m.clone()], Some("--qos=x  --nice=5")).unwrap();
+        assert_eq!(
+            a,
+            [
+                "--partition=short",
+                "--time=01:00:00",
+                "--account=bat",
+                "--cpus-per-task=4",
+                "--mem=3584M",
+                "--qos=x",
+                "--nice=5"
+            ]
+        );
+        let a = sbatch_args(&s, Stage::Dem, &[m], None).unwrap();
+        assert!(!a.iter().any(|x| x.starts_with("--mem")), "{a:?}");
+    }
+
+    #[test]
+    fn task_states() {
+        let t = |s: &str| TaskState {
+            state: s.into(),
+            reason: String::new(),
+        };
+        assert!(!t("PENDING").finished() && !t("RUNNING").finished());
+        assert!(t("COMPLETED").finished() && t("COMPLETED").ok());
+        assert!(t("FAILED").finished() && !t("FAILED").ok());
+        assert!(t("CANCELLED").finished() && t("TIMEOUT").finished());
+    }
+}

@@ -1,0 +1,26 @@
+//! Study directories: many ordinary run directories (cases × realisations)
+//! prepared, run, watched and collected as one.
+//!
+//! - [`index`]: `study.json` ([`index::StudyIndex`]), the members and their seeds.
+//! - [`file`]: study files (`[study]`, `[[case]]`, `[slurm]`) expanded into member cases.
+//! - [`prepare`]: `calsim prepare CASE --realisations N` and `calsim prepare STUDY.toml`.
+//! - [`executor_local`]: members concurrently on this machine, within the cores and memory.
+//! - [`executor_slurm`]: one Slurm job array per stage, per-task dependencies, reconnecting re-runs.
+//! - [`status`]: every member's items.
+//! - [`collect`](mod@collect): each member's results, then [`aggregate`]: one table
+//!   with a row per member and degree, and mean / std / 95 % interval per property
+//!   (the Student-t quantile in [`stats`]).
+//! - [`archive`]: archive a study directory; reproduce one from its archive.
+
+pub mod aggregate;
+pub mod archive;
+pub mod collect;
+pub mod executor_local;
+pub mod executor_slurm;
+pub mod file;
+pub mod index;
+pub mod prepare;
+pub mod stats;
+pub mod status;
+
+pub use index::{StudyDir, StudyIndex};
