@@ -522,7 +522,13 @@ mod tests {
             seed: 1,
             flow_memory_bytes: Some(2.0 * (1u64 << 30) as f64),
         };
-        let a = sbatch_args(&s, Stage::Flow, &[m.clone()], Some("--qos=x  --nice=5")).unwrap();
+        let a = sbatch_args(
+            &s,
+            Stage::Flow,
+            std::slice::from_ref(&m),
+            Some("--qos=x  --nice=5"),
+        )
+        .unwrap();
         assert_eq!(
             a,
             [
