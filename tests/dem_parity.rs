@@ -1694,8 +1694,8 @@ fn liggghts_clump_contact_across_periodic_boundary_matches_interior() {
 fn clump_on_plate(exe: &std::path::Path, lp: &LiggghtsParams) -> (Vec<[f64; 8]>, Vec<[f64; 8]>) {
     let walls = format!(
         "fix bottom all mesh/surface file bottom.stl type 2\n\
-         fix wall all wall/gran model edinburgh tangential history rolling_friction cdt \
-         mesh n_meshes 1 meshes bottom {}\n",
+         fix wall all wall/gran {} mesh n_meshes 1 meshes bottom {}\n",
+        deck::CONTACT_MODEL,
         deck::switches(lp)
     );
     let insertion =

@@ -213,7 +213,7 @@ pub struct DemParams {
     /// ... or at this simulated time (with a warning), s.
     pub settle_max_time_s: f64,
     pub seed: u64,
-    /// Reproduce LIGGGHTS 3.8 `edinburgh` + `tangential history` + `rolling_friction cdt`
+    /// Reproduce LIGGGHTS 3.8 `edinburgh` + `tangential history` + `rolling_friction epsd2`
     /// exactly (see `contact/`), instead of the seed's equations.
     pub liggghts_compat: bool,
     /// Verlet skin as a fraction of the smallest sphere radius.

@@ -2,7 +2,8 @@
 //!
 //! - [`normal_eepa`]: [`EepaNormal`], the EEPA normal force (seed eq. 3–6).
 //! - [`tangential`]: [`TangentialSpring`], the tangential spring–dashpot with history (eq. 7–10).
-//! - [`rolling`]: [`RollingCdt`], the constant directional rolling torque (after eq. 10).
+//! - [`rolling`]: [`RollingSpring`], the rolling spring limited by the seed's constant
+//!   directional torque (after eq. 10).
 //! - [`bond`]: [`BinderBond`], the Potyondy–Cundall binder bond (eq. 11–16); it has its own
 //!   state ([`BondState`]) because a bond is not a contact.
 //! - [`PairMaterial`] (effective E*, G*, coefficients of a kind of contact),
@@ -11,7 +12,7 @@
 //!
 //! Each unit has two flavours chosen by [`PairMaterial::compat`]: the seed's equations
 //! (default), or LIGGGHTS 3.8's `model edinburgh fixKc on` / `tangential history` /
-//! `rolling_friction cdt`, reproduced expression by expression so that the two engines can
+//! `rolling_friction epsd2`, reproduced expression by expression so that the two engines can
 //! be compared like for like. The differences are listed in each unit's doc.
 //!
 //! Sign conventions: the normal `n` points from j to i (for a plate: from the plate
@@ -25,7 +26,7 @@ pub mod tangential;
 
 pub use bond::{BinderBond, BondGeometry, BondKinematics, BondState};
 pub use normal_eepa::EepaNormal;
-pub use rolling::RollingCdt;
+pub use rolling::RollingSpring;
 pub use tangential::TangentialSpring;
 
 use super::params::{ContactParams, Material};
@@ -154,6 +155,9 @@ pub struct PairHistory {
     /// Seed flavour: the tangential spring force f_ts (eq. 7). LIGGGHTS flavour: the
     /// accumulated tangential displacement ("shear").
     pub shear: V3,
+    /// The rolling spring's torque (on i in the seed flavour, LIGGGHTS' `r_torque_old`
+    /// in the LIGGGHTS flavour).
+    pub rolling: V3,
 }
 
 /// What the units produce for one contact.
@@ -246,6 +250,6 @@ pub fn evaluate_with(
     let mut out = PairForces::default();
     EepaNormal::apply_with(m, k, c, h, &mut out);
     TangentialSpring.apply(m, k, h, &mut out);
-    RollingCdt.apply(m, k, h, &mut out);
+    RollingSpring.apply(m, k, h, &mut out);
     out
 }

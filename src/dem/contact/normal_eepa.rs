@@ -8,8 +8,13 @@
 //!       = f0 − k_adh δˣ               otherwise                          (adhesive)        eq. 4
 //! k1 = 4/3 √R* E*,  k2 = k1 / (1 − λ_p)
 //! f_nd = −β_n v_n,  β_n = √(4 m* k / (1 + (π/ln e)²))                                       eq. 5
-//! F_n = (f_hys + f_nd) n                                                                   eq. 3
+//! F_n = max(f_hys + f_nd, min(0, f0 − k_adh δˣ)) n                                         eq. 3
 //! ```
+//!
+//! The floor on F_n is calsim's: eq. 3 read literally lets the dashpot of a separating
+//! contact (v_n > 0) pull the surfaces together although eq. 4 has no adhesion there.
+//! The total is therefore never more attractive than the adhesive branch of eq. 4
+//! (0 with k_adh = f0 = 0), as LIGGGHTS' `limitForce` clips it at 0.
 //!
 //! The seed writes `k1` inside eq. 5, but k1 has units N/m^1.5; a dashpot needs a
 //! linear stiffness. calsim uses the tangent stiffness of the loading branch,
@@ -104,7 +109,12 @@ impl EepaNormal {
             let (f_hys, f_adh) = Self::hysteretic_k1(m, k1, delta, &mut h.plastic);
             let k_lin = m.exponent * k1 * pow_n(delta, m.exponent - 1.0);
             let beta = fac * (k.m_eff * k_lin).sqrt();
-            (f_hys, f_adh, beta, f_hys - beta * vn)
+            // The dashpot may not pull harder than the adhesion model does: the total is
+            // floored at the adhesive branch's force f0 − k_adh δˣ (0 without adhesion),
+            // so a separating contact without adhesion never attracts (LIGGGHTS'
+            // `limitForce`, generalised to the adhesive branch).
+            let floor = (m.f0_n - f_adh).min(0.0);
+            (f_hys, f_adh, beta, (f_hys - beta * vn).max(floor))
         } else {
             let k2 = k1 * m.k2_over_k1;
             let k_adh = m.kadh_over_k1 * k1;
@@ -264,6 +274,48 @@ mod tests {
         assert!((a - 2.0 * k1 * (20e-9f64.powf(1.5) - dp_n)).abs() < 1e-9 * a.abs().max(1e-12));
         assert!((b - 2.0 * k1 * (25e-9f64.powf(1.5) - dp_n)).abs() < 1e-9 * b);
         assert!((c - k1 * 40e-9f64.powf(1.5)).abs() < 1e-12 * c);
+    }
+
+    /// A separating contact without adhesion never attracts: the dashpot pull is clipped
+    /// at 0 (k_adh = f0 = 0); with adhesion it is clipped at the adhesive branch.
+    #[test]
+    fn separating_dashpot_never_pulls_beyond_the_adhesion_model() {
+        let c = ContactParams::default();
+        let m = PairMaterial::new(&Material::NMC622, &Material::NMC622, &c, false);
+        let delta = 5e-9;
+        // Unload from 40 nm so that f_hys is small but positive, then separate fast.
+        let mut h = PairHistory::default();
+        let mut out = PairForces::default();
+        EepaNormal.apply(&m, &kin(40e-9, 0.0), &mut h, &mut out);
+        let mut fast = PairForces::default();
+        EepaNormal.apply(&m, &kin(delta, 10.0), &mut h, &mut fast);
+        assert!(
+            fast.gamma_n * 10.0 > fast.f_hys.abs(),
+            "the dashpot must dominate"
+        );
+        assert_eq!(fast.normal_force, 0.0, "{fast:?}");
+        assert_eq!(fast.force_i, [0.0; 3]);
+        // Approaching, the dashpot pushes: not clipped.
+        let mut slow = PairForces::default();
+        EepaNormal.apply(&m, &kin(delta, -0.01), &mut h.clone(), &mut slow);
+        assert!(slow.normal_force > slow.f_hys.max(0.0));
+        // With adhesion (k_adh = 0.3 k1, f0 = −1 µN) the floor is the adhesive branch.
+        let ca = ContactParams {
+            adhesion_stiffness_ratio: 0.3,
+            f0_n: -1e-6,
+            ..ContactParams::default()
+        };
+        let ma = PairMaterial::new(&Material::NMC622, &Material::NMC622, &ca, false);
+        let mut h = PairHistory::default();
+        EepaNormal.apply(&ma, &kin(40e-9, 0.0), &mut h, &mut PairForces::default());
+        let mut out = PairForces::default();
+        EepaNormal.apply(&ma, &kin(delta, 10.0), &mut h, &mut out);
+        let floor = -1e-6 - 0.3 * ma.k1(2.5e-6) * delta.powf(1.5);
+        assert!(
+            (out.normal_force - floor).abs() < 1e-12 * floor.abs(),
+            "{} vs {floor}",
+            out.normal_force
+        );
     }
 
     /// Damping: seed flavour uses the tangent stiffness, LIGGGHTS flavour k1 itself.

@@ -28,6 +28,12 @@ pub const SETTLE_DECK: &str = "in.settle";
 /// The deck for calendering a given packing.
 pub const CALENDER_FROM_DECK: &str = "in.calender_from";
 
+/// The contact model words of every `pair_style gran` and `fix wall/gran` line (the
+/// `edinburgh` switches follow them). Rolling: `epsd2`, a rolling spring k_t R*² limited
+/// to μ_r |F_n| R* (`rolling_model_epsd2.h`); not `cdt`, whose limit μ_r k_n δ R* uses
+/// `edinburgh`'s k_n in N/m^1.5 and is therefore μ_r |F_n| R* / √δ (docs/liggghts.md).
+pub const CONTACT_MODEL: &str = "model edinburgh tangential history rolling_friction epsd2";
+
 fn tera() -> Result<tera::Tera> {
     let mut t = tera::Tera::default();
     t.autoescape_on(vec![]);
@@ -99,6 +105,7 @@ fn base_context(p: &LiggghtsParams) -> tera::Context {
     c.insert("version", crate::VERSION);
     c.insert("name", &p.name);
     c.insert("switches", &switches(p));
+    c.insert("contact_model", CONTACT_MODEL);
     c.insert("dt", &num(p.timestep_s));
     c.insert("output_every", &p.output_every);
     c
@@ -547,7 +554,7 @@ mod tests {
         write_case(&p, d.path()).unwrap();
         let cal = std::fs::read_to_string(d.path().join("in.calender")).unwrap();
         let pair = format!(
-            "pair_style gran model edinburgh tangential history rolling_friction cdt {}\npair_coeff * *\n",
+            "pair_style gran {CONTACT_MODEL} {}\npair_coeff * *\n",
             switches(&p)
         );
         let (at, wall) = (cal.find(&pair), cal.find("fix wall all wall/gran"));
