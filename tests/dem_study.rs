@@ -23,6 +23,7 @@ fn dem_study_run() {
     if let Some(c) = &case {
         p.speed_scale = env_f("DEM_SPEED_SCALE", p.speed_scale);
         p.seed = env_f("DEM_SEED", p.seed as f64) as u64;
+        p.settle_gravity_scale = env_f("DEM_SETTLE_G", p.settle_gravity_scale);
         // The pore stage's view of each packing, at the preset's voxel size.
         return report(p, Some(c.pore.voxel_size_um * 1e-6));
     }
@@ -48,8 +49,9 @@ fn report(p: DemParams, voxel_m: Option<f64>) {
     let out = dem::run(&p, &mut |_| {}).expect("run");
     let i = &out.info;
     eprintln!(
-        "count {} speed {:.3e} m/s dt {:.3e} settle_steps {} calender_steps {} wall {:.2}s sphere-steps/s {:.3e} H0 {:.3e} bonds {} builds {}",
-        p.particles.count, i.plate_speed_m_s, i.timestep_s, i.settle_steps, i.calender_steps, i.wall_s, i.sphere_steps_per_s,
+        "count {} speed {:.3e} m/s dt {:.3e} settle_g {:e} settle_steps {} settle_max_speed {:.3e} m/s calender_steps {} wall {:.2}s sphere-steps/s {:.3e} H0 {:.3e} bonds {} builds {}",
+        p.particles.count, i.plate_speed_m_s, i.timestep_s, p.settle_gravity_scale, i.settle_steps,
+        i.settle_max_speed_m_s.unwrap_or(f64::NAN), i.calender_steps, i.wall_s, i.sphere_steps_per_s,
         i.bed_height_m, i.bonds_formed, i.neighbour_builds
     );
     for (k, pk) in out.packings.iter().enumerate() {

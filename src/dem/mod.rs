@@ -114,6 +114,7 @@ fn finish(
             bonds_broken: cal.bonds_broken,
             inertial_number: cal.inertial_number,
             bed_height_m: cal.bed_height_m,
+            settle_max_speed_m_s: None,
             clump_volume_error,
             neighbour_builds: sys.neighbours.builds,
             warnings,
@@ -156,9 +157,9 @@ pub fn run(params: &DemParams, progress: &mut dyn FnMut(DemProgress)) -> Result<
         step: 0,
     });
     let column = settle::insert(&mut sys, params, &templates, &counts)?;
-    let (settle_steps, warn) = settle::settle(&mut sys, params, column, progress);
+    let (settle_steps, warn, fastest) = settle::settle(&mut sys, params, column, progress);
     check_finite(&sys)?;
-    bond_and_calender(
+    let mut out = bond_and_calender(
         params,
         &mut sys,
         progress,
@@ -166,7 +167,9 @@ pub fn run(params: &DemParams, progress: &mut dyn FnMut(DemProgress)) -> Result<
         vol_err,
         warn.into_iter().collect(),
         started,
-    )
+    )?;
+    out.info.settle_max_speed_m_s = Some(fastest);
+    Ok(out)
 }
 
 /// What [`run`] and [`calender_from`] do once the bed is settled: form the bonds,

@@ -39,6 +39,10 @@ pub struct DemInfo {
     pub inertial_number: Vec<Option<f64>>,
     /// Settled bed height H0, m.
     pub bed_height_m: f64,
+    /// Largest body speed while settling (the impact speed of the fall under the
+    /// settling gravity), m/s; None when the bed was handed over already settled.
+    #[serde(default)]
+    pub settle_max_speed_m_s: Option<f64>,
     /// Volume error of the clump layout, when the particles are clumps.
     pub clump_volume_error: Option<f64>,
     pub neighbour_builds: u64,

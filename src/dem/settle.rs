@@ -163,14 +163,15 @@ pub fn insert(
     Ok(height)
 }
 
-/// Settle under (scaled) gravity; returns the number of steps and a warning if the
-/// bed did not come to rest within `settle_max_time_s`.
+/// Settle under (scaled) gravity; returns the number of steps, a warning if the
+/// bed did not come to rest within `settle_max_time_s`, and the largest body speed seen
+/// (sampled every 200 steps: the impact speed of the fall, ≈ √(2 g h)).
 pub fn settle(
     sys: &mut System,
     params: &DemParams,
     column_top: f64,
     progress: &mut dyn FnMut(DemProgress),
-) -> (u64, Option<String>) {
+) -> (u64, Option<String>, f64) {
     let g = params.gravity_m_s2 * params.settle_gravity_scale;
     sys.gravity = g;
     sys.plates.top_z = column_top + 10.0 * params.max_diameter_m();
@@ -179,19 +180,23 @@ pub fn settle(
     let t_fall = (2.0 * column_top / g).sqrt();
     let start = sys.steps;
     let check = 200;
+    let mut fastest: f64 = 0.0;
     loop {
         for _ in 0..check {
             sys.step();
         }
         let t = sys.time;
-        if !sys.max_speed().is_finite() {
+        let speed = sys.max_speed();
+        if !speed.is_finite() {
             return (
                 sys.steps - start,
                 Some(
                     "settling diverged (non-finite velocities): the time step is too large".into(),
                 ),
+                fastest,
             );
         }
+        fastest = fastest.max(speed);
         progress(DemProgress {
             phase: DemPhase::Settle,
             degree_reached_pct: 0.0,
@@ -206,7 +211,7 @@ pub fn settle(
             .sum::<f64>()
             / n;
         if t > t_fall && ke_mean < params.settle_energy_ratio * scale {
-            return (sys.steps - start, None);
+            return (sys.steps - start, None, fastest);
         }
         if t > params.settle_max_time_s {
             return (
@@ -214,8 +219,9 @@ pub fn settle(
                 Some(format!(
                     "settling stopped at the time limit {:.3e} s with bodies still moving at up to {:.3e} m/s",
                     params.settle_max_time_s,
-                    sys.max_speed(),
+                    speed,
                 )),
+                fastest,
             );
         }
     }

@@ -125,6 +125,13 @@ pub fn crossval(run_dir: &RunDir, quiet: bool) -> Result<CrossvalOutcome> {
         Ok((t, info)) => {
             outcome.tables.push(("dem".into(), t));
             outcome.skipped.extend(info);
+            // Both columns run LIGGGHTS' model: say how it differs from the seed's.
+            if let Ok(p) = crate::engine::liggghts::LiggghtsParams::from_case(&case) {
+                outcome.notes.push(format!(
+                    "dem: both engines run LIGGGHTS' contact model, not the seed's: {}",
+                    p.notes().join("; ")
+                ));
+            }
         }
         Err(e) => outcome
             .skipped

@@ -12,9 +12,9 @@
 //! `read_data` builds no `fix multisphere` bodies, so a clump bed goes the other way,
 //! `dem::calender_from` on LIGGGHTS' settled packing).
 //!
-//! What LIGGGHTS cannot do, said in [`LiggghtsOutput::notes`]: no binder bonds
-//! (approximated by EEPA adhesion), its eq. 5 damping is overdamped, tangential
-//! damping is off (unstable at the seed's time step).
+//! How LIGGGHTS' model differs from the seed's, said in [`LiggghtsOutput::notes`]
+//! ([`LiggghtsParams::notes`]): no binder bonds, cohesion on or off, ξ = 1, its eq. 5
+//! damping ~80× over-damped, tangential damping off, the rolling spring's lever.
 
 pub mod deck;
 pub mod eepa;

@@ -22,7 +22,7 @@ pub struct MaterialProps {
     pub restitution: f64,
     /// Sliding friction μ of eq. 10.
     pub friction: f64,
-    /// Rolling friction μr (constant directional torque, seed section 2.1).
+    /// Rolling friction μr (the cap μr |F_n| R* of the `epsd2` rolling spring; seed, after eq. 10).
     pub rolling_friction: f64,
 }
 
@@ -288,29 +288,54 @@ impl LiggghtsParams {
         Ok(())
     }
 
-    /// Ways this engine departs from the seed's model, for `dem.json` and `calsim status`.
+    /// Whether the contacts have any adhesion: a surface energy (`fixKc off`), a constant
+    /// adhesive stiffness (`fixKc on`) or a pull-off force. With the defaults, none.
+    pub fn cohesive(&self) -> bool {
+        let adhesive_branch = match self.eepa.adhesion {
+            AdhesionModel::SurfaceEnergy => self.eepa.surface_energy_j_m2 > 0.0,
+            AdhesionModel::ConstantStiffness { ratio } => ratio > 0.0,
+        };
+        adhesive_branch || self.eepa.pull_off_force_n != 0.0
+    }
+
+    /// Ways this engine's model departs from the seed's, with numbers, for `dem.json`
+    /// (the manifest and `summary.md` carry them) and `calsim status`.
     pub fn notes(&self) -> Vec<String> {
-        let mut n = vec![
-            "binder bonds approximated by EEPA adhesion: LIGGGHTS-PUBLIC 3.8 has no granular bond model (seed eq. 11-16 not run)".to_string(),
-            "normal damping: LIGGGHTS evaluates eq. 5 with k1 (N/m^1.5) used as a linear stiffness; the dimensionally consistent tangent stiffness n*k1*delta^(n-1) gives a coefficient ~70-80x smaller at delta ~1e-8 m, so LIGGGHTS contacts are heavily overdamped".to_string(),
+        let n = self.eepa.overlap_exponent;
+        // LIGGGHTS' γ_n uses k1 where eq. 5 with the tangent stiffness uses n k1 δ^(n−1):
+        // the ratio of the coefficients is (n δ^(n−1))^(−1/2).
+        let over = |delta: f64| (n * delta.powf(n - 1.0)).powf(-0.5);
+        let mut notes = vec![
+            "no binder bonds: LIGGGHTS-PUBLIC 3.8 has no granular bond model, so the seed's eq. 11-16 are not run (the native engine's default bed is bonded)".to_string(),
+            if self.cohesive() {
+                format!(
+                    "cohesion on, by EEPA adhesion (not the seed's binder): {} (surface energy {} J/m^2, pull-off force {} N)",
+                    match self.eepa.adhesion {
+                        AdhesionModel::SurfaceEnergy => "edinburgh fixKc off, k_adh from the surface energy (Morrissey 2013)".to_string(),
+                        AdhesionModel::ConstantStiffness { ratio } => format!("edinburgh fixKc on, k_adh = {ratio} k1"),
+                    },
+                    self.eepa.surface_energy_j_m2,
+                    self.eepa.pull_off_force_n
+                )
+            } else {
+                "cohesion off: surface energy 0 J/m^2 and pull-off force 0 N, so the contacts have no adhesion at all and the bed has no cohesion (set contact.surface_energy_j_m2 or contact.pull_off_force_n for EEPA adhesion)".to_string()
+            },
+            "tangential stiffness 8 G* sqrt(R* delta), i.e. xi = 1 (the seed's xi = 0.4): LIGGGHTS 3.8's tangential history model has no multiplier".to_string(),
+            format!(
+                "normal damping {:.0}x the seed's eq. 5 at delta = 10 nm ({:.0}x at 100 nm): LIGGGHTS evaluates eq. 5 with k1 (N/m^1.5) as a linear stiffness instead of the tangent stiffness n*k1*delta^(n-1)",
+                over(1e-8),
+                over(1e-7)
+            ),
+            "rolling resistance: epsd2 rolling spring capped at mu_r |F_n| R* (the seed's torque for a plate contact; for a particle pair R* is half the seed's lever for equal spheres); torsion not resisted".to_string(),
             format!(
                 "settling under accelerated gravity {} m/s^2 with insertion speed {} m/s, calendering under {} m/s^2",
                 self.settle_gravity_m_s2, self.insertion_speed_m_s, self.gravity_m_s2
             ),
-            format!(
-                "adhesion: {} (surface energy {} J/m^2, pull-off force {} N)",
-                match self.eepa.adhesion {
-                    AdhesionModel::SurfaceEnergy => "edinburgh fixKc off (k_adh from surface energy, Morrissey 2013)".to_string(),
-                    AdhesionModel::ConstantStiffness { ratio } => format!("edinburgh fixKc on, k_adh = {ratio} k1"),
-                },
-                self.eepa.surface_energy_j_m2,
-                self.eepa.pull_off_force_n
-            ),
         ];
         if !self.tangential_damping {
-            n.push("tangential damping (eq. 9) off: LIGGGHTS computes it from k1 and it is unstable at the seed's time step".to_string());
+            notes.push("tangential damping (eq. 9) off: LIGGGHTS computes it from k1 and it is unstable at the seed's time step".to_string());
         }
-        n
+        notes
     }
 
     /// Build the parameters from a validated case.
@@ -470,6 +495,26 @@ pub fn size_classes(diameters_m: &[f64]) -> Vec<SizeClass> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn notes_name_the_missing_bonds_and_the_cohesion_state() {
+        let mut p = LiggghtsParams::defaults();
+        assert!(!p.cohesive());
+        let notes = p.notes().join("\n");
+        assert!(notes.contains("no binder bonds"), "{notes}");
+        assert!(notes.contains("cohesion off"), "{notes}");
+        assert!(notes.contains("xi = 1"), "{notes}");
+        // (1.5 * sqrt(1e-8))^(-1/2) = 81.6: the damping ratio printed with its number.
+        assert!(notes.contains("normal damping 82x"), "{notes}");
+        p.eepa.surface_energy_j_m2 = 0.1;
+        assert!(p.cohesive());
+        let notes = p.notes().join("\n");
+        assert!(
+            notes.contains("no binder bonds") && notes.contains("cohesion on"),
+            "{notes}"
+        );
+        assert!(!notes.contains("cohesion off"), "{notes}");
+    }
     use super::*;
 
     #[test]
