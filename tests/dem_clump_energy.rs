@@ -4,7 +4,7 @@
 //! the two plates of a periodic box; e = 1, λ_p = 0, μ = μ_r = 0, no bonds, no gravity: the
 //! kinetic + contact energy is conserved by the equations. Run at the step the sphere rule
 //! gives for the sub-spheres (`timestep::choose` without the clump factor) and at a
-//! quarter of it. The energy must stay bounded: its largest excursion stays at the level
+//! quarter of it, over the same simulated time. The energy must stay bounded: its largest excursion stays at the level
 //! of the Hertz onset error (1.5e-4 per two collisions at the rule's step for spheres,
 //! docs/dem.md), and it shrinks with the step. `CALSIM_CLUMP_ENERGY_STEPS` overrides the
 //! number of steps (study).
@@ -81,9 +81,11 @@ fn frictionless_elastic_clumps_keep_their_energy_at_the_sphere_rule() {
         .unwrap_or(60_000usize);
     let mut worst = Vec::new();
     for factor in [1.0, 0.25] {
-        let (w, last, touching) = run(factor, steps, 1.0);
+        // The same simulated time at both steps.
+        let n = (steps as f64 / factor) as usize;
+        let (w, last, touching) = run(factor, n, 1.0);
         eprintln!(
-            "factor {factor}: {steps} steps, in contact {touching}: largest |dE|/E0 {w:.3e}, final dE/E0 {last:+.3e}"
+            "factor {factor}: {n} steps, in contact {touching}: largest |dE|/E0 {w:.3e}, final dE/E0 {last:+.3e}"
         );
         assert!(touching > 1000, "the clumps must collide: {touching}");
         worst.push(w);

@@ -20,8 +20,10 @@ const LOAD_N: f64 = 0.01;
 /// (max |ωR|, RMS |ωR| over the second half, final horizontal displacement) of the
 /// sphere started at rest at the static overlap with spin `omega_y` (rolling without slip).
 fn run(compat: bool, omega_y: f64) -> (f64, f64, f64, f64) {
-    let mut p = DemParams::default();
-    p.liggghts_compat = compat;
+    let mut p = DemParams {
+        liggghts_compat: compat,
+        ..DemParams::default()
+    };
     p.bonds.enabled = false;
     let mass = p.effective_density_kg_m3() * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
     let dt = dem::timestep::choose(&p, R, mass, false);
