@@ -113,3 +113,43 @@ fn zero_jobs_is_refused_with_the_fix() {
     let out = calsim(&["transport", s(&image), "--voxel-size", "1e-6", "-j", "0"]);
     assert_usage_error(&out, &["--jobs", "must be at least 1"]);
 }
+
+#[test]
+fn an_image_over_max_memory_is_refused_with_the_estimate() {
+    let t = tempfile::tempdir().unwrap();
+    let image = t.path().join("image.npy");
+    let mut grid = calsim::model::VoxelGrid {
+        shape: [16, 16, 16],
+        voxel_size_m: 1e-6,
+        origin_m: [0.0; 3],
+        solid: vec![false; 16 * 16 * 16],
+    };
+    grid.solid[..2048].iter_mut().for_each(|v| *v = true);
+    calsim::io::image::write_npy_mask(&grid, &image).unwrap();
+    let out = calsim(&[
+        "transport",
+        s(&image),
+        "--voxel-size",
+        "1e-6",
+        "--max-memory",
+        "1M",
+    ]);
+    assert_usage_error(
+        &out,
+        &[
+            s(&image),
+            "16x16x16 image (porosity 0.500) needs about",
+            "(estimate), more than --max-memory 1 MiB",
+        ],
+    );
+    assert!(out.stdout.is_empty());
+    let out = calsim(&[
+        "transport",
+        s(&image),
+        "--voxel-size",
+        "1e-6",
+        "--max-memory",
+        "lots",
+    ]);
+    assert_usage_error(&out, &["--max-memory", "is not a size"]);
+}

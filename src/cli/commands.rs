@@ -234,6 +234,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             density,
             workdir,
             jobs,
+            max_memory,
         } => {
             let args = super::transport::TransportArgs {
                 image,
@@ -252,6 +253,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
                 density,
                 workdir,
                 jobs,
+                max_memory,
             };
             let report = super::transport::transport(&args)?;
             if json {

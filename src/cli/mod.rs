@@ -215,6 +215,10 @@ pub enum Command {
         /// Threads / MPI ranks.
         #[arg(long, short = 'j', default_value_t = 2, value_parser = parse_jobs)]
         jobs: usize,
+        /// Refuse an image whose native solve is estimated to need more memory than this
+        /// (e.g. 16G, 500M; default: the memory available when the solve starts).
+        #[arg(long, value_parser = transport::parse_size)]
+        max_memory: Option<u64>,
     },
 
     /// Run whichever engine has not run yet on the same inputs and compare.

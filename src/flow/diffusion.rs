@@ -272,6 +272,7 @@ pub fn effective_diffusivity(
     let op = mg.fine();
     let mut last = f64::NAN;
     let mut converged = false;
+    let mut cancelled = false;
     let check = params.check_every.max(1);
     // One set of cycle buffers for every CG iteration (fresh ones would cost page faults).
     let scratch = RefCell::new(super::multigrid::CycleScratch::default());
@@ -282,6 +283,10 @@ pub fn effective_diffusivity(
         &mut c,
         params.max_iterations,
         |it, x, rel| {
+            if super::cancel::requested() {
+                cancelled = true;
+                return Control::Stop;
+            }
             if it % check != 0 && rel >= params.tolerance {
                 return Control::Continue;
             }
@@ -296,6 +301,9 @@ pub fn effective_diffusivity(
             }
         },
     );
+    if cancelled {
+        return Err(Error::Interrupted);
+    }
     let mut r = vec![0.0; total];
     op.residual(&c, &rhs, &mut r);
     let residual = linalg::norm(&r) / linalg::norm(&rhs);

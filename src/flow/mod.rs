@@ -19,6 +19,8 @@
 //! - [`simd`]: [`simd::with_avx2`], runtime AVX2 dispatch of the hot plane kernels.
 //! - [`linalg`]: deterministic parallel vector kernels, CG and MINRES.
 //! - [`memory`]: [`memory::return_freed_memory`], called after each Stokes and diffusion solve.
+//! - [`cancel`]: [`cancel::request`], stopping a running solve from another thread (Ctrl-C in
+//!   the Python bindings).
 //! - [`params`]: `…Params` / `…Info` structs.
 //! - [`real`]: [`real::Real`], `f64` or `f32` work vectors of the kernels.
 //!
@@ -29,6 +31,7 @@
 //! operator MINRES solves is that rounded, still symmetric one), rayon
 //! parallel, and bit-identical for any number of threads.
 
+pub mod cancel;
 pub mod compact;
 pub mod diffusion;
 pub mod jacobi_pair;

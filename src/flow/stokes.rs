@@ -1090,6 +1090,7 @@ fn solve_system(
     let mut ratio = 0.1;
     const PREDICTION_MARGIN: f64 = 1.25;
     let mut residual_work = Vec::new();
+    let mut cancelled = false;
     let info = linalg::minres(
         |v, y| sys.apply(v, y),
         |r, z| sys.precondition(r, z),
@@ -1097,6 +1098,10 @@ fn solve_system(
         &mut x,
         params.max_iterations,
         |it, xk, rel| {
+            if super::cancel::requested() {
+                cancelled = true;
+                return Control::Stop;
+            }
             if rel >= 100.0 * tol {
                 recent.clear();
                 return Control::Continue;
@@ -1129,6 +1134,9 @@ fn solve_system(
             }
         },
     );
+    if cancelled {
+        return Err(Error::Interrupted);
+    }
     let true_rel = true_residual(sys, &x, &mut residual_work);
     drop(residual_work);
     // MINRES also stops when its Krylov space is exhausted (β = 0: the exact solution, e.g.

@@ -10,6 +10,9 @@
 //! Errors name the file and what to do: unsupported dtype, not 3D, all solid or
 //! all pore, NaN voxels in a float image (counted, the first one located), or
 //! content that does not match the extension.
+//!
+//! [`read_image`] reads a file; [`grid_from_array`] takes an array already in memory (any
+//! [`ImageElement`] type) through the same checks and messages.
 
 use super::user_file::{open_user_file, read_user_file};
 use crate::model::VoxelGrid;
@@ -54,13 +57,98 @@ pub fn read_image(path: &Path, opts: &ImageOptions) -> Result<VoxelGrid> {
                 "unknown image extension: use .npy, .tif/.tiff or .raw (with --shape and --dtype)",
             )),
         };
-    let solid: Vec<bool> = if opts.invert {
+    checked_grid(path, shape, solid, opts.invert)
+}
+
+/// An in-memory array (axis 0 = x, 1 = y, 2 = z, any memory order) as a grid with voxel size 1,
+/// with the checks and messages of [`read_image`] (not 3D, an empty axis, NaN voxels, all
+/// solid or all pore); `source` names the array in the messages. For callers that hold the
+/// image already, such as the Python bindings.
+pub fn grid_from_array<T: ImageElement>(
+    source: &Path,
+    arr: ndarray::ArrayViewD<'_, T>,
+    invert: bool,
+) -> Result<VoxelGrid> {
+    let (shape, solid) = array_solid(source, arr)?;
+    checked_grid(source, shape, solid, invert)
+}
+
+/// An element type of an image array: what counts as nonzero, and which values are NaN.
+pub trait ImageElement {
+    fn is_nonzero(&self) -> bool;
+    fn is_nan(&self) -> bool {
+        false
+    }
+}
+
+macro_rules! integer_elements {
+    ($($t:ty),*) => {$(
+        impl ImageElement for $t {
+            fn is_nonzero(&self) -> bool {
+                *self != 0
+            }
+        }
+    )*};
+}
+integer_elements!(u8, i8, u16, i16, u32, i32, u64, i64);
+
+impl ImageElement for bool {
+    fn is_nonzero(&self) -> bool {
+        *self
+    }
+}
+
+impl ImageElement for f32 {
+    fn is_nonzero(&self) -> bool {
+        *self != 0.0
+    }
+    fn is_nan(&self) -> bool {
+        f32::is_nan(*self)
+    }
+}
+
+impl ImageElement for f64 {
+    fn is_nonzero(&self) -> bool {
+        *self != 0.0
+    }
+    fn is_nan(&self) -> bool {
+        f64::is_nan(*self)
+    }
+}
+
+/// Shape and x-fastest solid mask of a 3D array view, NaN voxels refused.
+fn array_solid<T: ImageElement>(
+    path: &Path,
+    arr: ndarray::ArrayViewD<'_, T>,
+) -> Result<([usize; 3], Vec<bool>)> {
+    let shape = shape3(path, arr.shape())?;
+    // Logical (C) order whatever the memory order: element q is C-order element q.
+    reject_nan(path, shape, arr.iter().map(ImageElement::is_nan))?;
+    let arr = arr
+        .into_dimensionality::<ndarray::Ix3>()
+        .map_err(|e| Error::input(path, format!("cannot read the array as 3D: {e}")))?;
+    let [nx, ny, _] = shape;
+    let mut solid = vec![false; shape.iter().product()];
+    for ((i, j, k), v) in arr.indexed_iter() {
+        solid[i + nx * (j + ny * k)] = v.is_nonzero();
+    }
+    Ok((shape, solid))
+}
+
+/// Apply `invert` and refuse an image without pore or without solid.
+fn checked_grid(
+    path: &Path,
+    shape: [usize; 3],
+    solid: Vec<bool>,
+    invert: bool,
+) -> Result<VoxelGrid> {
+    let solid: Vec<bool> = if invert {
         solid.into_iter().map(|s| !s).collect()
     } else {
         solid
     };
     let n_solid = solid.iter().filter(|s| **s).count();
-    let hint = if opts.invert {
+    let hint = if invert {
         "check --invert (zero = solid with it)"
     } else {
         "nonzero voxels are solid; use --invert if zero marks the solid"
@@ -150,9 +238,9 @@ fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
 
 /// Refuse an image with NaN voxels: "nonzero = solid" would silently call them
 /// solid, but a NaN is usually a masked or failed region of a reconstruction,
-/// which the user should decide about. `is_nan(q)` tests C-order element `q`.
-fn reject_nan(path: &Path, shape: [usize; 3], is_nan: impl Fn(usize) -> bool) -> Result<()> {
-    match nan_scan(shape[0] * shape[1] * shape[2], is_nan) {
+/// which the user should decide about. `is_nan` yields, in C order, whether each element is NaN.
+fn reject_nan(path: &Path, shape: [usize; 3], is_nan: impl Iterator<Item = bool>) -> Result<()> {
+    match nan_scan(is_nan) {
         None => Ok(()),
         Some((q, count)) => {
             let first = [
@@ -165,10 +253,10 @@ fn reject_nan(path: &Path, shape: [usize; 3], is_nan: impl Fn(usize) -> bool) ->
     }
 }
 
-/// The first of elements `0..n` for which `is_nan` holds and how many do, if any.
-fn nan_scan(n: usize, is_nan: impl Fn(usize) -> bool) -> Option<(usize, usize)> {
-    let mut nans = (0..n).filter(|&q| is_nan(q));
-    nans.next().map(|first| (first, 1 + nans.count()))
+/// The index of the first NaN element among `is_nan` and how many there are, if any.
+fn nan_scan(is_nan: impl Iterator<Item = bool>) -> Option<(usize, usize)> {
+    let mut nans = is_nan.enumerate().filter(|(_, nan)| *nan);
+    nans.next().map(|(first, _)| (first, 1 + nans.count()))
 }
 
 fn nan_error(path: &Path, count: usize, [x, y, z]: [usize; 3]) -> Error {
@@ -181,36 +269,25 @@ fn nan_error(path: &Path, count: usize, [x, y, z]: [usize; 3]) -> Error {
     )
 }
 
-fn npy_typed<T>(
-    path: &Path,
-    bytes: &[u8],
-    nonzero: impl Fn(&T) -> bool,
-    is_nan: impl Fn(&T) -> bool,
-) -> Result<([usize; 3], Vec<bool>)>
+fn npy_typed<T>(path: &Path, bytes: &[u8]) -> Result<([usize; 3], Vec<bool>)>
 where
-    T: ndarray_npy::ReadableElement + Clone,
+    T: ndarray_npy::ReadableElement + ImageElement,
 {
     let arr = ArrayD::<T>::read_npy(bytes)
         .map_err(|e| Error::input(path, format!("cannot read the .npy array: {e}")))?;
-    let shape = shape3(path, arr.shape())?;
-    let arr = arr.as_standard_layout().into_owned();
-    let flat = arr
-        .as_slice()
-        .ok_or_else(|| Error::input(path, "array is not contiguous"))?;
-    reject_nan(path, shape, |q| is_nan(&flat[q]))?;
-    Ok((shape, c_order_to_grid(shape, |q| nonzero(&flat[q]))))
+    array_solid(path, arr.view())
 }
 
 fn read_npy(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     let bytes = read_user_file(path, "image")?;
     let descr = npy_descr(path, &bytes)?;
     match descr.as_str() {
-        "|b1" => npy_typed::<bool>(path, &bytes, |v| *v, |_| false),
-        "|u1" => npy_typed::<u8>(path, &bytes, |v| *v != 0, |_| false),
-        "|i1" => npy_typed::<i8>(path, &bytes, |v| *v != 0, |_| false),
-        "<u2" | ">u2" => npy_typed::<u16>(path, &bytes, |v| *v != 0, |_| false),
-        "<f4" | ">f4" => npy_typed::<f32>(path, &bytes, |v| *v != 0.0, |v| v.is_nan()),
-        "<f8" | ">f8" => npy_typed::<f64>(path, &bytes, |v| *v != 0.0, |v| v.is_nan()),
+        "|b1" => npy_typed::<bool>(path, &bytes),
+        "|u1" => npy_typed::<u8>(path, &bytes),
+        "|i1" => npy_typed::<i8>(path, &bytes),
+        "<u2" | ">u2" => npy_typed::<u16>(path, &bytes),
+        "<f4" | ">f4" => npy_typed::<f32>(path, &bytes),
+        "<f8" | ">f8" => npy_typed::<f64>(path, &bytes),
         other => Err(Error::input(
             path,
             format!("unsupported .npy dtype '{other}'; use one of {DTYPES} (e.g. arr.astype(numpy.uint8))"),
@@ -250,8 +327,8 @@ fn read_tiff(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
         }
         let img = dec.read_image().map_err(|e| tiff_err(path, e))?;
         let page_nans = match &img {
-            DecodingResult::F32(v) => nan_scan(v.len(), |q| v[q].is_nan()),
-            DecodingResult::F64(v) => nan_scan(v.len(), |q| v[q].is_nan()),
+            DecodingResult::F32(v) => nan_scan(v.iter().map(|x| x.is_nan())),
+            DecodingResult::F64(v) => nan_scan(v.iter().map(|x| x.is_nan())),
             _ => None,
         };
         if let Some((q, count)) = page_nans {
@@ -342,7 +419,11 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
             _ => None,
         }
     };
-    reject_nan(path, shape, |q| float(q).is_some_and(f64::is_nan))?;
+    reject_nan(
+        path,
+        shape,
+        (0..n).map(|q| float(q).is_some_and(f64::is_nan)),
+    )?;
     let nonzero = |q: usize| -> bool {
         match float(q) {
             Some(v) => v != 0.0,
