@@ -1,4 +1,4 @@
-//! Trends of the native SPMe at the seed's conditions (3C, 25 °C, Chen2020),
+//! Trends of the native cell model (DFN by default) at the seed's conditions (3C, 25 °C, Chen2020),
 //! with inputs computed from a calendering model rather than typed in:
 //! the solid volume is conserved while the thickness shrinks by s = 1 − d/100,
 //! so ε(d) = 1 − (1 − ε₀)/s, and the tortuosity follows Bruggeman's relation
@@ -63,7 +63,7 @@ fn cell_native_calendering_lowers_capacity_at_3c() {
         results,
     }];
     let files = calsim::cell::draw_cell_figures(&runs, &tmp.path().join("plots")).unwrap();
-    assert_eq!(files.len(), 8);
+    assert_eq!(files.len(), 10);
     for f in &files {
         assert!(
             std::fs::metadata(f).unwrap().len() > 1000,

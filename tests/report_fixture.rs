@@ -270,6 +270,11 @@ fn cell(d: f64, eps: f64, tau: f64) -> CellResult {
         energy_wh: cap * 3.25,
         t_mean_max_c: *temperature_c.last().unwrap(),
         t_max_c: *temperature_c.last().unwrap(),
+        // A result from before the two-node model (no surface temperature):
+        // the fixture's files stay as committed.
+        t_surface_max_c: None,
+        surface_temperature_c: Vec::new(),
+        thermal: None,
         termination: "voltage cut-off".into(),
         time_s,
         discharged_ah,

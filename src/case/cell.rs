@@ -21,8 +21,8 @@ pub enum CellEngine {
     /// No cell model (the default: the cell stage is optional).
     #[default]
     None,
-    /// The native SPMe + lumped thermal model (`crate::cell::native`), no Python needed.
-    /// Valid while the electrolyte is not depleted; at 3C on calendered cathodes use PyBaMM's DFN.
+    /// The native DFN (default) or SPMe with the same thermal model (`crate::cell::native`),
+    /// no Python needed.
     Native,
     /// PyBaMM in the calsim venv (`crate::engine::pybamm`).
     Pybamm,
@@ -39,14 +39,14 @@ impl CellEngine {
     }
 }
 
-/// The PyBaMM model class (the native engine is always SPMe).
+/// The model class: PyBaMM's class for engine "pybamm"; the native engine solves "DFN" or "SPMe".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum CellModelKind {
     /// Doyle–Fuller–Newman (the seed's pseudo-2D class of model).
     #[default]
     #[serde(rename = "DFN")]
     Dfn,
-    /// Single particle model with electrolyte (what the native engine solves).
+    /// Single particle model with electrolyte (valid while the electrolyte is not depleted).
     #[serde(rename = "SPMe")]
     Spme,
     /// Single particle model (no electrolyte transport: insensitive to ε and τ).
@@ -76,16 +76,39 @@ pub enum TortuositySource {
     Factor,
 }
 
+/// The cell the chemistry is built into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CellFormat {
+    /// A stacked pouch of `pouch_capacity_ah` (the seed's 10 A h pouch cell): electrode
+    /// pairs of `pouch_height_m` × `pouch_width_m` in parallel, cooled by convection on
+    /// both faces, two-node (surface / mean) thermal model (`crate::cell::pouch`).
+    #[default]
+    Pouch,
+    /// The parameter set's own cell as published (Chen2020: a 21700 cylinder), lumped thermal.
+    Set,
+}
+
 /// The `[cell]` block. Field names carry their unit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CellCase {
-    /// Engine: "none", "native" (SPMe + lumped thermal, no Python) or "pybamm".
+    /// Engine: "none", "native" (no Python) or "pybamm".
     pub engine: CellEngine,
-    /// PyBaMM model class for the pybamm engine: "DFN" (default), "SPMe", "SPM".
+    /// Model class: "DFN" (default), "SPMe", "SPM" (pybamm only).
     pub model: CellModelKind,
     /// PyBaMM parameter set name (the native engine implements "Chen2020").
     pub parameter_set: String,
+    /// The cell the chemistry is built into: "pouch" (default, seed-like) or "set" (as published).
+    pub format: CellFormat,
+    /// Pouch: target nominal capacity [A h]; the pair count is the nearest integer.
+    pub pouch_capacity_ah: f64,
+    /// Pouch: electrode sheet height and width [m] (Kokam SLPB 78205130H, Marquis et al. 2019).
+    pub pouch_height_m: f64,
+    pub pouch_width_m: f64,
+    /// Convective heat-transfer coefficient on the cooled faces [W/(m² K)]
+    /// (PyBaMM's "Total heat transfer coefficient"; see docs/cell.md for its source).
+    pub heat_transfer_w_m2_k: f64,
     /// Constant discharge current in multiples of the nominal capacity [1/h].
     pub c_rate: f64,
     /// Ambient and initial temperature [°C].
@@ -113,6 +136,11 @@ impl Default for CellCase {
             engine: CellEngine::None,
             model: CellModelKind::Dfn,
             parameter_set: "Chen2020".to_string(),
+            format: CellFormat::Pouch,
+            pouch_capacity_ah: 10.0,
+            pouch_height_m: 0.137,
+            pouch_width_m: 0.207,
+            heat_transfer_w_m2_k: 10.0,
             c_rate: 3.0,
             ambient_c: 25.0,
             tortuosity: TortuositySource::Streamline,
@@ -155,6 +183,34 @@ impl CellCase {
                 format!("{} must be in (0, 20] (1/h)", self.c_rate),
             );
         }
+        if !(self.heat_transfer_w_m2_k.is_finite()
+            && (0.0..=1000.0).contains(&self.heat_transfer_w_m2_k))
+        {
+            err(
+                "heat_transfer_w_m2_k",
+                format!(
+                    "{} must be in [0, 1000] W/(m² K) (0 = adiabatic)",
+                    self.heat_transfer_w_m2_k
+                ),
+            );
+        }
+        if !(self.pouch_capacity_ah.is_finite()
+            && self.pouch_capacity_ah > 0.0
+            && self.pouch_capacity_ah <= 1000.0)
+        {
+            err(
+                "pouch_capacity_ah",
+                format!("{} must be in (0, 1000] A h", self.pouch_capacity_ah),
+            );
+        }
+        for (field, v) in [
+            ("pouch_height_m", self.pouch_height_m),
+            ("pouch_width_m", self.pouch_width_m),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= 2.0) {
+                err(field, format!("{v} must be in (0, 2] m"));
+            }
+        }
         if !(self.ambient_c.is_finite() && (-40.0..=80.0).contains(&self.ambient_c)) {
             err(
                 "ambient_c",
@@ -182,8 +238,14 @@ impl CellCase {
         if !(self.timeout_s.is_finite() && self.timeout_s > 0.0) {
             err("timeout_s", format!("{} must be > 0 s", self.timeout_s));
         }
+        if self.engine == CellEngine::Native && self.model == CellModelKind::Spm {
+            err(
+                "model",
+                "\"SPM\": the native engine solves \"DFN\" or \"SPMe\"; use engine = \"pybamm\" for the SPM".into(),
+            );
+        }
         match self.engine {
-            CellEngine::Pybamm if !PYBAMM_SETS.contains(&self.parameter_set.as_str()) => err(
+            _ if !PYBAMM_SETS.contains(&self.parameter_set.as_str()) => err(
                 "parameter_set",
                 format!(
                     "\"{}\" is not a PyBaMM set calsim supports; use one of {}",

@@ -1,11 +1,12 @@
 //! The cell-model stage (seed section 2.7, Figs. 16–17): a constant-current
-//! discharge with a lumped thermal balance, the cathode coupled to the
-//! calendered microstructure.
+//! discharge of a 10 A h pouch cell (by default) with a two-node surface / mean
+//! thermal model, the cathode coupled to the calendered microstructure.
 //!
 //! - [`inputs`]: [`CellInputs`] per degree and the coupling [`inputs::couple`] (eq. 23–25,
 //!   conserved active-material loading).
 //! - [`params`]: the Chen2020 parameter set as data and functions.
-//! - [`native`]: the native SPMe + lumped thermal model ([`native::run`]).
+//! - [`pouch`]: the cell format (the default 10 A h pouch) and its two-node surface / mean thermal model.
+//! - [`native`]: the native DFN and SPMe ([`native::run`]).
 //! - [`table`]: `results/cell.csv` ([`write_cell_csv`]).
 //! - [`stage`]: one degree of the stage ([`run_item`] → `cell/<deg>/cell.json`), [`read_result`].
 //! - [`plots`]: the discharge / DoD / temperature figures ([`draw_cell_figures`]).
@@ -16,6 +17,7 @@ pub mod inputs;
 pub mod native;
 pub mod params;
 pub mod plots;
+pub mod pouch;
 pub mod stage;
 pub mod table;
 

@@ -37,6 +37,8 @@ pub struct ElectrodeParams {
     pub j0_activation_j_mol: f64,
     pub density_kg_m3: f64,
     pub heat_capacity_j_kg_k: f64,
+    /// Thermal conductivity of the layer [W/(m K)] (through-thickness stack conductivity).
+    pub thermal_conductivity_w_m_k: f64,
     /// dU/dT [V/K] (zero in Chen2020).
     pub entropic_v_k: f64,
 }
@@ -48,6 +50,7 @@ pub struct CollectorParams {
     pub conductivity_s_m: f64,
     pub density_kg_m3: f64,
     pub heat_capacity_j_kg_k: f64,
+    pub thermal_conductivity_w_m_k: f64,
 }
 
 /// The whole cell.
@@ -61,6 +64,7 @@ pub struct CellParams {
     pub separator_tau: f64,
     pub separator_density_kg_m3: f64,
     pub separator_heat_capacity_j_kg_k: f64,
+    pub separator_thermal_conductivity_w_m_k: f64,
     pub cc_negative: CollectorParams,
     pub cc_positive: CollectorParams,
     pub electrode_height_m: f64,
@@ -100,6 +104,7 @@ impl CellParams {
                 j0_activation_j_mol: 35000.0,
                 density_kg_m3: 1657.0,
                 heat_capacity_j_kg_k: 700.0,
+                thermal_conductivity_w_m_k: 1.7,
                 entropic_v_k: 0.0,
             },
             positive: ElectrodeParams {
@@ -117,6 +122,7 @@ impl CellParams {
                 j0_activation_j_mol: 17800.0,
                 density_kg_m3: 3262.0,
                 heat_capacity_j_kg_k: 700.0,
+                thermal_conductivity_w_m_k: 2.1,
                 entropic_v_k: 0.0,
             },
             separator_thickness_m: 1.2e-5,
@@ -124,17 +130,20 @@ impl CellParams {
             separator_tau: bruggeman(0.47, 1.5),
             separator_density_kg_m3: 397.0,
             separator_heat_capacity_j_kg_k: 700.0,
+            separator_thermal_conductivity_w_m_k: 0.16,
             cc_negative: CollectorParams {
                 thickness_m: 1.2e-5,
                 conductivity_s_m: 58411000.0,
                 density_kg_m3: 8960.0,
                 heat_capacity_j_kg_k: 385.0,
+                thermal_conductivity_w_m_k: 401.0,
             },
             cc_positive: CollectorParams {
                 thickness_m: 1.6e-5,
                 conductivity_s_m: 36914000.0,
                 density_kg_m3: 2700.0,
                 heat_capacity_j_kg_k: 897.0,
+                thermal_conductivity_w_m_k: 237.0,
             },
             electrode_height_m: 0.065,
             electrode_width_m: 1.58,
@@ -211,6 +220,15 @@ impl CellParams {
                 &mut self.electrodes_in_parallel
             }
             "Lower voltage cut-off [V]" => &mut self.lower_cutoff_v,
+            "Negative electrode thermal conductivity [W.m-1.K-1]" => {
+                &mut self.negative.thermal_conductivity_w_m_k
+            }
+            "Positive electrode thermal conductivity [W.m-1.K-1]" => {
+                &mut self.positive.thermal_conductivity_w_m_k
+            }
+            "Separator thermal conductivity [W.m-1.K-1]" => {
+                &mut self.separator_thermal_conductivity_w_m_k
+            }
             "Nominal cell capacity [A.h]" => &mut self.nominal_capacity_ah,
             _ => return false,
         };

@@ -2,9 +2,10 @@
 //! bundled DejaVu Sans font:
 //!
 //! - `cell_discharge`: terminal voltage vs discharged capacity, one line per degree (Fig. 16c);
+//! - `cell_surface_temperature_history`: pouch surface temperature vs time per degree (Fig. 16a);
 //! - `cell_temperature_history`: mean cell temperature vs time per degree (Fig. 16b);
 //! - `cell_dod`: depth of discharge at cut-off vs degree (Fig. 17b);
-//! - `cell_temperature`: maximum mean cell temperature vs degree (Fig. 17a).
+//! - `cell_temperature`: maximum mean and surface temperature vs degree (Fig. 17a).
 //!
 //! Several runs (e.g. particle sizes) overlay: one colour per run, the legend names it.
 
@@ -61,6 +62,7 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
     };
     let mut discharge = Vec::new();
     let mut history = Vec::new();
+    let mut surface = Vec::new();
     let mut dod = Vec::new();
     let mut temp = Vec::new();
     for run in runs {
@@ -76,6 +78,18 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
                     .collect(),
                 markers: false,
             });
+            if r.surface_temperature_c.len() == r.time_s.len() {
+                surface.push(CellSeries {
+                    label: label(run, deg.clone()),
+                    points: r
+                        .time_s
+                        .iter()
+                        .copied()
+                        .zip(r.surface_temperature_c.iter().copied())
+                        .collect(),
+                    markers: false,
+                });
+            }
             history.push(CellSeries {
                 label: label(run, deg),
                 points: r
@@ -102,7 +116,7 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
             markers: true,
         });
         temp.push(CellSeries {
-            label: label(run, engine),
+            label: label(run, format!("{engine} mean")),
             points: run
                 .results
                 .iter()
@@ -110,6 +124,18 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
                 .collect(),
             markers: true,
         });
+        let faces: Vec<(f64, f64)> = run
+            .results
+            .iter()
+            .filter_map(|r| r.t_surface_max_c.map(|t| (r.degree_pct, t)))
+            .collect();
+        if !faces.is_empty() {
+            temp.push(CellSeries {
+                label: label(run, format!("{engine} surface")),
+                points: faces,
+                markers: true,
+            });
+        }
     }
     let deg = "calendering degree (%)".to_string();
     vec![
@@ -119,6 +145,13 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
             x_label: "discharged capacity (A h)".into(),
             y_label: "terminal voltage (V)".into(),
             series: discharge,
+        },
+        CellFigure {
+            stem: "cell_surface_temperature_history".into(),
+            title: "Cell surface temperature during discharge".into(),
+            x_label: "time (s)".into(),
+            y_label: "temperature (°C)".into(),
+            series: surface,
         },
         CellFigure {
             stem: "cell_temperature_history".into(),
@@ -136,7 +169,7 @@ pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
         },
         CellFigure {
             stem: "cell_temperature".into(),
-            title: "Maximum mean cell temperature".into(),
+            title: "Maximum cell temperature (mean and surface)".into(),
             x_label: deg,
             y_label: "temperature (°C)".into(),
             series: temp,

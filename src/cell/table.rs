@@ -22,6 +22,11 @@ pub const COLUMNS: &[&str] = &[
     "thickness_m",
     "active_fraction",
     "particle_radius_m",
+    "t_surface_max_c",
+    "nominal_capacity_ah",
+    "cell_format",
+    "heat_transfer_w_m2_k",
+    "biot",
 ];
 
 /// Write `results` (one row each, in the given order) to `path`.
@@ -37,6 +42,8 @@ pub fn write_cell_csv(results: &[CellResult], path: &Path) -> Result<()> {
     w.write_record(COLUMNS).map_err(io)?;
     for r in results {
         let c = &r.cathode;
+        let th = r.thermal.as_ref();
+        let opt = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
         w.write_record([
             r.degree_pct.to_string(),
             r.capacity_ah.to_string(),
@@ -54,6 +61,11 @@ pub fn write_cell_csv(results: &[CellResult], path: &Path) -> Result<()> {
             c.thickness_m.to_string(),
             c.active_fraction.to_string(),
             c.particle_radius_m.to_string(),
+            opt(r.t_surface_max_c),
+            r.nominal_capacity_ah.to_string(),
+            th.map(|t| t.format.clone()).unwrap_or_default(),
+            opt(th.map(|t| t.heat_transfer_w_m2_k)),
+            opt(th.map(|t| t.biot)),
         ])
         .map_err(io)?;
     }

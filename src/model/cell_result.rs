@@ -23,6 +23,29 @@ pub struct CathodeUsed {
     pub particle_radius_m: f64,
 }
 
+/// The cell format and its thermal model (both engines compute the same values).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ThermalUsed {
+    /// "pouch" or "set".
+    pub format: String,
+    /// Electrode pairs in parallel.
+    pub pairs: f64,
+    /// Electrode-pair area of one layer [m²].
+    pub sheet_area_m2: f64,
+    /// Stack thickness [m] (pairs × layer thickness at this degree).
+    pub stack_thickness_m: f64,
+    pub cell_volume_m3: f64,
+    pub cooling_area_m2: f64,
+    /// Convective coefficient on the cooled faces [W/(m² K)].
+    pub heat_transfer_w_m2_k: f64,
+    /// Through-thickness conductivity of the layer stack [W/(m K)] (series of the layers).
+    pub conductivity_through_w_m_k: f64,
+    /// Biot number h b / k (b = half the stack thickness).
+    pub biot: f64,
+    /// The coefficient the mean-temperature balance sees: h / (1 + Bi/3).
+    pub heat_transfer_effective_w_m2_k: f64,
+}
+
 /// One discharge at one degree.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellResult {
@@ -47,9 +70,14 @@ pub struct CellResult {
     pub energy_wh: f64,
     /// Maximum over time of the volume-averaged cell temperature [°C].
     pub t_mean_max_c: f64,
-    /// Maximum over time and space of the cell temperature [°C] (equal to
-    /// `t_mean_max_c` for the lumped thermal model, which has one temperature).
+    /// Maximum over time and space of the cell temperature [°C]: the core
+    /// (mid-plane) temperature of the two-node pouch model; equal to
+    /// `t_mean_max_c` for format "set" (one lumped temperature).
     pub t_max_c: f64,
+    /// Maximum over time of the cooled-face (surface) temperature [°C] (seed
+    /// Fig. 16a); `None` in results written before the two-node model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub t_surface_max_c: Option<f64>,
     /// Why the discharge ended: "voltage cut-off", "time limit" or (native SPMe)
     /// "electrolyte depleted", where the SPMe stops being valid.
     pub termination: String,
@@ -58,6 +86,12 @@ pub struct CellResult {
     pub discharged_ah: Vec<f64>,
     pub voltage_v: Vec<f64>,
     pub temperature_c: Vec<f64>,
+    /// Surface temperature [°C] at the same times (empty in older results).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub surface_temperature_c: Vec<f64>,
+    /// The cell format and thermal model used (`None` in older results).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<ThermalUsed>,
     /// The coupled cathode parameters.
     pub cathode: CathodeUsed,
     /// Solver wall time [s].

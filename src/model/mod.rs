@@ -21,7 +21,7 @@ pub mod stage_record;
 pub mod transport;
 pub mod voxel;
 
-pub use cell_result::{CathodeUsed, CellResult};
+pub use cell_result::{CathodeUsed, CellResult, ThermalUsed};
 pub use clump::{ClumpLayout, SubSphere};
 pub use flow_field::{FlowBoundary, FlowField};
 pub use flow_solver::{BoundaryKind, FlowRequest, FlowSolveInfo, FlowSolver};

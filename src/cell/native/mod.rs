@@ -1,14 +1,17 @@
-//! The native reduced cell model: SPMe (single particle model with
-//! electrolyte, Marquis et al. 2019) with a lumped thermal balance, solved
-//! without Python.
+//! The native cell models, solved without Python: the DFN ([`dfn`], the
+//! default) and the SPMe (single particle model with electrolyte, Marquis et
+//! al. 2019), both with the lumped thermal balance of [`thermal`] (the mean
+//! temperature of the two-node model of [`crate::cell::pouch`]).
 //!
-//! - [`particle`]: radial diffusion in the two representative particles.
+//! - [`dfn`]: the Doyle–Fuller–Newman model ([`dfn::solve`]).
+//! - [`particle`]: radial diffusion in a spherical particle (both models).
 //! - [`electrolyte`]: electrolyte concentration across the cell.
 //! - [`spme`]: terminal voltage and heat from the state.
 //! - [`thermal`]: the lumped energy balance.
-//! - [`run`]: one constant-current discharge for one degree ([`solve`] for given parameters).
+//! - [`run`]: one constant-current discharge for one degree with `cell.model`
+//!   ([`solve`]: the SPMe for given parameters).
 //!
-//! Time stepping: our own backward-Euler finite-volume stepper on nalgebra
+//! SPMe time stepping: our own backward-Euler finite-volume stepper on nalgebra
 //! matrices (dt = 1/(1200 C) h, i.e. 1 s at 3C). At constant current the SPMe
 //! is semi-linear: the particle equations are linear with a constant matrix
 //! (factored once), the electrolyte is linear up to D(c) (Picard iterations)
@@ -17,6 +20,7 @@
 //! products) buys nothing here. The voltage cut-off time is found by linear
 //! interpolation inside the last step.
 
+pub mod dfn;
 pub mod electrolyte;
 pub mod particle;
 pub mod spme;
@@ -24,8 +28,8 @@ pub mod thermal;
 
 use super::inputs::{couple, CathodeBase, CellInputs};
 use super::params::CellParams;
-use crate::case::cell::CellCase;
-use crate::model::{CathodeUsed, CellResult};
+use crate::case::cell::{CellCase, CellModelKind};
+use crate::model::{CathodeUsed, CellResult, ThermalUsed};
 use crate::{Error, Result};
 use electrolyte::Electrolyte;
 use particle::Particle;
@@ -70,6 +74,8 @@ pub struct Discharge {
     pub voltage_v: Vec<f64>,
     pub temperature_c: Vec<f64>,
     pub steps: usize,
+    /// A remark of the solver for the result's notes.
+    pub note: Option<String>,
 }
 
 /// Discharge `params` at constant current until the lower cut-off (or 1.5 h/C).
@@ -190,6 +196,28 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
     if !volt[0].is_finite() {
         return Err(Error::stage("cell", "native SPMe: the initial state is outside the OCP range (check the initial concentrations)"));
     }
+    Ok(finish(
+        current,
+        time,
+        volt,
+        temp,
+        termination,
+        step,
+        s.output_points,
+    ))
+}
+
+/// The [`Discharge`] of a finished time series (temperatures in K): energy by
+/// the trapezoidal rule, `output_points` samples of the curve, both ends kept.
+pub(crate) fn finish(
+    current: f64,
+    time: Vec<f64>,
+    volt: Vec<f64>,
+    temp: Vec<f64>,
+    termination: String,
+    steps: usize,
+    output_points: usize,
+) -> Discharge {
     let energy_wh = current
         * time
             .windows(2)
@@ -199,13 +227,12 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
         / 3600.0;
     let t_max = temp.iter().cloned().fold(f64::MIN, f64::max) - 273.15;
     let capacity = current * time.last().unwrap() / 3600.0;
-    // Keep output_points samples of the curve, always including both ends.
     let m = time.len();
-    let k = s.output_points.min(m).max(2);
+    let k = output_points.min(m).max(2);
     let idx: Vec<usize> = (0..k)
         .map(|q| ((q as f64) * (m - 1) as f64 / (k - 1) as f64).round() as usize)
         .collect();
-    Ok(Discharge {
+    Discharge {
         current_a: current,
         capacity_ah: capacity,
         energy_wh,
@@ -215,15 +242,25 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
         discharged_ah: idx.iter().map(|&q| current * time[q] / 3600.0).collect(),
         voltage_v: idx.iter().map(|&q| volt[q]).collect(),
         temperature_c: idx.iter().map(|&q| temp[q] - 273.15).collect(),
-        steps: step,
-    })
+        steps,
+        note: None,
+    }
 }
 
-/// The parameters of `case` coupled to `inputs` (as the pybamm engine does), overrides applied.
+/// The parameters of `case` coupled to `inputs` and built into `case.format`
+/// (as the pybamm engine does), overrides applied last.
 pub fn coupled_params(
     case: &CellCase,
     inputs: &CellInputs,
 ) -> Result<(CellParams, CathodeUsed, Vec<String>)> {
+    coupled_params_with_format(case, inputs).map(|(p, c, _, n)| (p, c, n))
+}
+
+/// [`coupled_params`] and the cell format / thermal model used.
+pub fn coupled_params_with_format(
+    case: &CellCase,
+    inputs: &CellInputs,
+) -> Result<(CellParams, CathodeUsed, ThermalUsed, Vec<String>)> {
     let mut params = CellParams::by_name(&case.parameter_set)?;
     let base = CathodeBase {
         porosity: params.positive.porosity,
@@ -238,6 +275,7 @@ pub fn coupled_params(
     pp.thickness_m = used.thickness_m;
     pp.active_fraction = used.active_fraction;
     pp.particle_radius_m = used.particle_radius_m;
+    let thermal = super::pouch::apply_format(case, &mut params);
     for (k, v) in &case.overrides {
         if !params.set(k, *v) {
             return Err(Error::Usage(format!(
@@ -255,18 +293,35 @@ pub fn coupled_params(
         active_fraction: pp.active_fraction,
         particle_radius_m: pp.particle_radius_m,
     };
-    Ok((params, used, notes))
+    Ok((params, used, thermal, notes))
 }
 
 /// One native discharge for one degree.
 pub fn run(case: &CellCase, inputs: &CellInputs) -> Result<CellResult> {
     let start = std::time::Instant::now();
-    let (params, cathode, mut notes) = coupled_params(case, inputs)?;
-    let d = solve(&params, &SolveParams::from_case(case))?;
-    if d.termination == "electrolyte depleted" {
+    let (params, cathode, thermal, mut notes) = coupled_params_with_format(case, inputs)?;
+    let (model, d) = match case.model {
+        CellModelKind::Spme => ("SPMe", solve(&params, &SolveParams::from_case(case))?),
+        CellModelKind::Dfn => ("DFN", dfn::solve(&params, &SolveParams::from_case(case))?),
+        CellModelKind::Spm => {
+            return Err(Error::Usage(
+                "cell.model = \"SPM\": the native engine solves \"DFN\" or \"SPMe\"; use cell.engine = \"pybamm\" for the SPM".into(),
+            ))
+        }
+    };
+    if d.termination == "electrolyte depleted" && model == "SPMe" {
         notes.push(format!(
             "the electrolyte was depleted at t = {:.0} s: the SPMe (uniform reaction) is not valid beyond; \
-             the DFN (cell.engine = \"pybamm\") moves the reaction towards the separator and discharges further",
+             the DFN (cell.model = \"DFN\") moves the reaction towards the separator and discharges further",
+            d.time_s.last().copied().unwrap_or(0.0)
+        ));
+    }
+    if let Some(n) = &d.note {
+        notes.push(n.clone());
+    }
+    if d.termination == "electrolyte depleted" && model == "DFN" {
+        notes.push(format!(
+            "the electrolyte was depleted somewhere in the cell at t = {:.0} s: the discharge ends there",
             d.time_s.last().copied().unwrap_or(0.0)
         ));
     }
@@ -274,7 +329,7 @@ pub fn run(case: &CellCase, inputs: &CellInputs) -> Result<CellResult> {
         degree_pct: inputs.degree_pct,
         engine: "native".into(),
         engine_version: crate::VERSION.into(),
-        model: "SPMe".into(),
+        model: model.into(),
         parameter_set: params.name.into(),
         current_a: d.current_a,
         nominal_capacity_ah: params.nominal_capacity_ah,
@@ -282,7 +337,18 @@ pub fn run(case: &CellCase, inputs: &CellInputs) -> Result<CellResult> {
         dod: d.capacity_ah / params.nominal_capacity_ah,
         energy_wh: d.energy_wh,
         t_mean_max_c: d.t_max_c,
-        t_max_c: d.t_max_c,
+        t_max_c: super::pouch::core_temperature(d.t_max_c, case.ambient_c, thermal.biot),
+        t_surface_max_c: Some(super::pouch::surface_temperature(
+            d.t_max_c,
+            case.ambient_c,
+            thermal.biot,
+        )),
+        surface_temperature_c: d
+            .temperature_c
+            .iter()
+            .map(|&t| super::pouch::surface_temperature(t, case.ambient_c, thermal.biot))
+            .collect(),
+        thermal: Some(thermal),
         termination: d.termination,
         time_s: d.time_s,
         discharged_ah: d.discharged_ah,

@@ -50,20 +50,35 @@ impl Particle {
         }
     }
 
-    /// Advance one step with interfacial flux density `j` [A/m²].
-    pub fn step(&mut self, j: f64) {
+    /// The state after one step with interfacial flux density `j` [A/m²].
+    fn stepped(&self, j: f64) -> Option<DVector<f64>> {
         let n = self.c.len();
         let mut rhs = DVector::from_fn(n, |i, _| self.volume[i] / self.dt * self.c[i]);
         rhs[n - 1] -= self.radius * self.radius * j / F;
-        if let Some(x) = self.lu.solve(&rhs) {
+        self.lu.solve(&rhs)
+    }
+
+    /// Advance one step with interfacial flux density `j` [A/m²].
+    pub fn step(&mut self, j: f64) {
+        if let Some(x) = self.stepped(j) {
             self.c = x;
         }
     }
 
+    /// Surface concentration one step ahead with flux `j`, the state unchanged.
+    pub fn surface_after_step(&self, j: f64) -> f64 {
+        self.stepped(j).map_or(f64::NAN, |x| surface_of(&x))
+    }
+
+    /// d(surface one step ahead)/dj: the step is linear in j, so the surface one
+    /// step ahead is `surface_after_step(0) + surface_per_flux() j` exactly.
+    pub fn surface_per_flux(&self) -> f64 {
+        self.surface_after_step(1.0) - self.surface_after_step(0.0)
+    }
+
     /// Surface concentration: linear extrapolation of the two outer nodes.
     pub fn surface(&self) -> f64 {
-        let n = self.c.len();
-        1.5 * self.c[n - 1] - 0.5 * self.c[n - 2]
+        surface_of(&self.c)
     }
 
     /// Mean concentration (volume-weighted).
@@ -76,6 +91,12 @@ impl Particle {
             .sum::<f64>()
             / v
     }
+}
+
+/// Linear extrapolation of the two outer nodes to r = R.
+fn surface_of(c: &DVector<f64>) -> f64 {
+    let n = c.len();
+    1.5 * c[n - 1] - 0.5 * c[n - 2]
 }
 
 #[cfg(test)]

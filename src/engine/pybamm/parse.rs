@@ -1,6 +1,7 @@
 //! Reading the JSON the PyBaMM script writes (`cell_pybamm.json`).
 
-use crate::model::{CathodeUsed, CellResult};
+use crate::cell::pouch::{core_temperature, surface_temperature};
+use crate::model::{CathodeUsed, CellResult, ThermalUsed};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::path::Path;
@@ -16,13 +17,15 @@ struct ScriptOutput {
     capacity_ah: f64,
     energy_wh: f64,
     t_mean_max_c: f64,
-    t_max_c: f64,
     termination: String,
     time_s: Vec<f64>,
     discharged_ah: Vec<f64>,
     voltage_v: Vec<f64>,
     temperature_c: Vec<f64>,
     cathode: CathodeUsed,
+    /// The cell format and thermal model (same formulas as `crate::cell::pouch`).
+    thermal: ThermalUsed,
+    ambient_c: f64,
     wall_s: f64,
     #[serde(default)]
     notes: Vec<String>,
@@ -60,12 +63,25 @@ pub fn parse(path: &Path, degree_pct: f64) -> Result<CellResult> {
         dod: o.capacity_ah / o.nominal_capacity_ah,
         energy_wh: o.energy_wh,
         t_mean_max_c: o.t_mean_max_c,
-        t_max_c: o.t_max_c,
+        // The lumped (mean) temperature mapped to the two-node core and face
+        // temperatures, as the native engine does.
+        t_max_c: core_temperature(o.t_mean_max_c, o.ambient_c, o.thermal.biot),
+        t_surface_max_c: Some(surface_temperature(
+            o.t_mean_max_c,
+            o.ambient_c,
+            o.thermal.biot,
+        )),
+        surface_temperature_c: o
+            .temperature_c
+            .iter()
+            .map(|&t| surface_temperature(t, o.ambient_c, o.thermal.biot))
+            .collect(),
         termination: o.termination,
         time_s: o.time_s,
         discharged_ah: o.discharged_ah,
         voltage_v: o.voltage_v,
         temperature_c: o.temperature_c,
+        thermal: Some(o.thermal),
         cathode: o.cathode,
         wall_s: o.wall_s,
         notes: o.notes,
