@@ -105,6 +105,28 @@ fn realisations_give_a_row_per_realisation_and_degree_with_finite_intervals() {
     let md = std::fs::read_to_string(st.join("results/summary.md")).unwrap();
     assert!(md.contains("| porosity |") && md.contains("±"), "{md}");
 
+    // The report's figures, each with the CSV behind it; the error bars are the intervals.
+    for stem in [
+        "porosity",
+        "tortuosity-vs-porosity",
+        "permeability-vs-porosity",
+    ] {
+        if stem != "porosity" {
+            // Stopped after pore: no flow columns, so no figures of them.
+            assert!(!st.join(format!("report/{stem}.png")).exists(), "{stem}");
+            continue;
+        }
+        for ext in ["png", "svg", "csv"] {
+            assert!(
+                st.join(format!("report/{stem}.{ext}")).is_file(),
+                "{stem}.{ext}"
+            );
+        }
+    }
+    let fig = std::fs::read_to_string(st.join("report/porosity.csv")).unwrap();
+    assert_eq!(fig.lines().count(), 1 + 4, "{fig}");
+    assert!(fig.lines().nth(1).unwrap().starts_with("demo,0,,"), "{fig}");
+
     // Archive, verify, reproduce the study.
     let a = ok(&calsim(&["archive", "st", "-o", "st.tar.zst"], d));
     assert!(a.contains("st.tar.zst"), "{a}");

@@ -219,6 +219,12 @@ pub fn execute(
                 ),
             )?;
             w(out, collect::terminal_table(&c.summary))?;
+            if let Some(first) = c.figures.first().and_then(|p| p.parent()) {
+                w(
+                    out,
+                    format!("figures: {} ({} files)\n", first.display(), c.figures.len()),
+                )?;
+            }
             for (dir, missing) in &c.missing {
                 if !missing.is_empty() {
                     w(

@@ -6,6 +6,7 @@
 //! - [`plots`]: the seed's figures (porosity, τ, K, inclination vs degree; plate pressure vs strain).
 //! - [`collect`](mod@collect): [`collect()`] — all of the above plus VTK (`crate::io::vtk`) for ParaView.
 //! - [`crossval`]: native vs external comparison table and its documented tolerances.
+//! - [`study_plots`]: a study's figures with 95 % error bars over realisations.
 //! - [`archive`]: `.tar.zst` archives with a blake3 hash list; [`verify`](mod@verify) checks one,
 //!   [`reproduce`] compares a re-run with it.
 //!
@@ -18,6 +19,7 @@ pub mod plots;
 pub mod reproduce;
 pub mod results;
 pub mod rundir;
+pub mod study_plots;
 pub mod verify;
 
 pub use collect::{collect, CollectInfo};

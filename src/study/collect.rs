@@ -19,6 +19,8 @@ pub struct StudyCollected {
     pub summary: Vec<SummaryRow>,
     /// Per member: its directory and what it has not finished.
     pub missing: Vec<(String, Vec<String>)>,
+    /// `STUDYDIR/report/`: the figures (PNG, SVG, CSV behind each).
+    pub figures: Vec<PathBuf>,
 }
 
 /// Collect every member, then aggregate (see the module doc).
@@ -43,7 +45,31 @@ pub fn collect_study(study: &StudyDir) -> Result<StudyCollected> {
     let summary_md = out.join("summary.md");
     let md = aggregate::summary_markdown(&index.name, &index.members, &summary, &missing);
     std::fs::write(&summary_md, md).map_err(|e| Error::io(&summary_md, e))?;
+
+    // Figures with error bars, in report/.
+    let mut cases: Vec<(String, bool)> = Vec::new();
+    for m in &index.members {
+        if cases.iter().all(|(c, _)| *c != m.case) {
+            let case = crate::workflow::run::load_resolved(&study.member(m))?;
+            let ellipsoid = case.particles.shape == crate::case::Shape::Ellipsoid;
+            cases.push((m.case.clone(), ellipsoid));
+        }
+    }
+    let at = |case: &str, property: &str| -> Vec<(f64, f64, Option<f64>, usize)> {
+        summary
+            .iter()
+            .filter(|r| r.case == case && r.property == property)
+            .filter_map(|r| {
+                let d = r.degree_pct.parse::<f64>().ok()?;
+                Some((d, r.summary.mean, r.summary.ci95_half, r.summary.n))
+            })
+            .collect()
+    };
+    let figs = crate::report::study_plots::study_figures(&cases, &at);
+    let figures =
+        crate::report::study_plots::draw_study_figures(&figs, &study.root.join("report"))?;
     Ok(StudyCollected {
+        figures,
         out_dir: out,
         results_csv,
         summary_csv,
