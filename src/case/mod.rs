@@ -7,12 +7,15 @@
 //! - [`particles`]: particle-size arithmetic shared by the engines (sampling, Sauter mean).
 //! - [`presets`]: the built-in cases and the fully commented file `calsim init` writes.
 //! - [`cell`]: the `[cell]` block (cell-model stage).
+//! - [`resolution`]: the voxel a case needs for its bulk permeability target (the forecast
+//!   `prepare` warns with).
 //! - [`resolved`]: `case.resolved.toml` (every default filled in) and the case hash.
 
 pub mod cell;
 pub mod load;
 pub mod particles;
 pub mod presets;
+pub mod resolution;
 pub mod resolved;
 pub mod schema;
 pub mod spans;

@@ -320,11 +320,31 @@ impl Default for Dem {
 pub struct Pore {
     /// Voxel edge, µm (≤ 1/8 of the smallest particle diameter recommended).
     pub voxel_size_um: f64,
+    /// Bulk region: layers left out next to each plate, in particle diameters (Sauter mean;
+    /// ellipsoids: the diameter of the sphere of equal volume). See `crate::pore::bulk`.
+    pub bulk_margin_diameters: f64,
+    /// Thinnest bulk region that gets bulk numbers, in particle diameters.
+    pub bulk_min_thickness_diameters: f64,
 }
 
 impl Default for Pore {
     fn default() -> Self {
-        Pore { voxel_size_um: 1.0 }
+        let rule = crate::pore::bulk::BulkRule::default();
+        Pore {
+            voxel_size_um: 1.0,
+            bulk_margin_diameters: rule.margin_diameters,
+            bulk_min_thickness_diameters: rule.min_thickness_diameters,
+        }
+    }
+}
+
+impl Pore {
+    /// The bulk rule of this block.
+    pub fn bulk_rule(&self) -> crate::pore::bulk::BulkRule {
+        crate::pore::bulk::BulkRule {
+            margin_diameters: self.bulk_margin_diameters,
+            min_thickness_diameters: self.bulk_min_thickness_diameters,
+        }
     }
 }
 
@@ -362,6 +382,12 @@ pub struct Flow {
     /// and run hashes from before the key existed stay the same.
     #[serde(skip_serializing_if = "is_false")]
     pub subvoxel: bool,
+    /// Solve every flow item a second time on a grid twice as coarse and report the estimated
+    /// relative error of the bulk permeability (Richardson extrapolation of the two).
+    pub resolution_check: bool,
+    /// Estimated relative error of the bulk permeability a result may carry and still be
+    /// called resolved.
+    pub target_rel_error: f64,
 }
 
 fn is_false(v: &bool) -> bool {
@@ -380,6 +406,8 @@ impl Default for Flow {
             boundary_z: crate::model::BoundaryKind::InletOutlet,
             reservoir_voxels: 4,
             subvoxel: false,
+            resolution_check: true,
+            target_rel_error: 0.05,
         }
     }
 }

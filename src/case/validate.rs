@@ -543,6 +543,26 @@ pub fn validate(case: &Case) -> Vec<Finding> {
         );
     }
 
+    c.range(
+        "pore.bulk_margin_diameters",
+        case.pore.bulk_margin_diameters,
+        0.0,
+        5.0,
+        true,
+        " particle diameters",
+    );
+    c.range(
+        "pore.bulk_min_thickness_diameters",
+        case.pore.bulk_min_thickness_diameters,
+        0.5,
+        20.0,
+        true,
+        " particle diameters",
+    );
+    if let Some(w) = super::resolution::voxel_warning(case) {
+        c.warn("pore.voxel_size_um", fmt_num(v), w);
+    }
+
     // Only on an otherwise valid case: the estimate samples the particle set.
     let valid_so_far = !c.findings.iter().any(|f| f.severity == Severity::Error);
     let estimate = valid_so_far.then(|| estimated_voxels(case)).flatten();
@@ -597,6 +617,7 @@ pub fn validate(case: &Case) -> Vec<Finding> {
         true,
         "",
     );
+    c.positive("flow.target_rel_error", f.target_rel_error, 1.0, "");
     let _ = Axis::ALL;
 
     // [crossval]

@@ -91,13 +91,19 @@ pub struct Streamline {
     pub stalled: bool,
 }
 
-/// The seeds of [`streamline_tortuosity`] and the tracer that follows them.
+/// The seeds of [`streamline_tortuosity`] and the tracer that follows them; with a z `window`
+/// (see [`streamline_tortuosity_in`]) only streamlines of that window.
 fn seeds_and_tracer<'a>(
     field: &'a FlowField,
     params: &TracerParams,
+    window: Option<std::ops::Range<usize>>,
 ) -> Option<(Vec<Seed>, Tracer<'a>, usize)> {
     let a = field.direction.index();
-    let layers = porous_layers(field);
+    let layers = match &window {
+        Some(w) if a == 2 => w.start.min(field.shape[2])..w.end.min(field.shape[2]),
+        _ => porous_layers(field),
+    };
+    let in_window = |z: usize| window.as_ref().is_none_or(|w| a == 2 || w.contains(&z));
     let (b, c) = ((a + 1) % 3, (a + 2) % 3);
     let start = layers.start;
     let porous_len = layers.end - layers.start;
@@ -113,7 +119,10 @@ fn seeds_and_tracer<'a>(
             idx[c] = q;
             let u = field.face_velocity_m_s[a]
                 [field.face_index(field.direction, idx[0], idx[1], idx[2])];
-            if u > 0.0 && field.fluid[field.cell_index(idx[0], idx[1], idx[2])] {
+            if u > 0.0
+                && in_window(idx[2])
+                && field.fluid[field.cell_index(idx[0], idx[1], idx[2])]
+            {
                 faces.push((idx, u));
             }
         }
@@ -161,7 +170,7 @@ pub fn trace_streamlines(
     params: &TracerParams,
     max_lines: usize,
 ) -> Vec<Streamline> {
-    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params) else {
+    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params, None) else {
         return Vec::new();
     };
     if max_lines == 0 {
@@ -208,7 +217,19 @@ pub fn trace_streamlines(
 
 /// Flux-weighted streamline tortuosity of `field` along its flow direction.
 pub fn streamline_tortuosity(field: &FlowField, params: &TracerParams) -> TracerInfo {
-    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params) else {
+    streamline_tortuosity_in(field, params, None)
+}
+
+/// [`streamline_tortuosity`] of the streamlines of the z layers `window` of the field's grid
+/// (None: the whole porous region). Along z the streamlines start on the window's low plane
+/// and end on its high plane (L_0 = the window's thickness); along x or y they start in the
+/// window's part of the inflow plane and run the full length.
+pub fn streamline_tortuosity_in(
+    field: &FlowField,
+    params: &TracerParams,
+    window: Option<std::ops::Range<usize>>,
+) -> TracerInfo {
+    let Some((seeds, tracer, porous_len)) = seeds_and_tracer(field, params, window) else {
         return TracerInfo {
             mean: f64::NAN,
             std: f64::NAN,

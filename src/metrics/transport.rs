@@ -9,7 +9,8 @@
 //! (seed eq. 21) and the hydraulic tortuosity from the field, the same way for
 //! every engine. A direction with no percolating path gets permeability 0 and no
 //! solver run. The diffusive tortuosity factor comes from an optional callback
-//! (the native diffusion solver).
+//! (the native diffusion solver), called with every pore voxel of the image (TauFactor's
+//! convention: ε is the image's pore fraction, closed pores included).
 
 use super::{hydraulic::hydraulic_tortuosity, permeability::darcy, tracer};
 use crate::model::{
@@ -191,6 +192,7 @@ pub fn transport_direction_on(
             iterations: 0,
             converged: true,
             wall_s: 0.0,
+            bulk: None,
             extra,
         };
         return Ok((t, None));
@@ -232,7 +234,10 @@ pub fn transport_direction_on(
     }
     let mut tau_f = None;
     if let Some(f) = factor {
-        let (tau, iters, conv) = f(grid, fluid, axis)?;
+        // TauFactor's convention: every pore voxel of the image, so ε is the image's pore
+        // fraction (closed pores and dead ends carry no flux but count in ε).
+        let pore: Vec<bool> = grid.solid.iter().map(|s| !s).collect();
+        let (tau, iters, conv) = f(grid, &pore, axis)?;
         tau_f = finite(tau);
         extra.insert("tortuosity_factor_iterations".into(), json!(iters));
         extra.insert("tortuosity_factor_converged".into(), json!(conv));
@@ -248,6 +253,7 @@ pub fn transport_direction_on(
         iterations: info.iterations,
         converged: info.converged,
         wall_s: info.wall_s,
+        bulk: None,
         extra,
     };
     Ok((t, Some(field)))

@@ -3,6 +3,7 @@
 //! - [`Axis`]: x, y, z.
 //! - [`packing`]: [`Packing`] — one DEM snapshot (spheres, rigid bodies, plates, box).
 //! - [`voxel`]: [`VoxelGrid`] — a 3D solid/pore image with its voxel size.
+//! - [`bulk_region`]: [`BulkRegion`] — the interior layers of a bed where bulk numbers are measured.
 //! - [`flow_field`]: [`FlowField`] — a solved Stokes field on the voxel grid (face velocities).
 //! - [`transport`]: per-direction transport results ([`DirectionTransport`], [`TransportReport`]).
 //! - [`cell_result`]: [`CellResult`] — one discharge of the cell model at one degree.
@@ -11,6 +12,7 @@
 //!
 //! SI units throughout.
 
+pub mod bulk_region;
 pub mod cell_result;
 pub mod clump;
 pub mod flow_field;
@@ -21,13 +23,14 @@ pub mod stage_record;
 pub mod transport;
 pub mod voxel;
 
+pub use bulk_region::BulkRegion;
 pub use cell_result::{CathodeUsed, CellResult, ThermalUsed};
 pub use clump::{ClumpLayout, SubSphere};
 pub use flow_field::{FlowBoundary, FlowField};
 pub use flow_solver::{BoundaryKind, FlowRequest, FlowSolveInfo, FlowSolver};
 pub use packing::{Body, Packing, Sphere};
 pub use pore_summary::PoreSummary;
-pub use transport::{DirectionTransport, TransportReport};
+pub use transport::{BulkTransport, DirectionTransport, TransportReport};
 pub use voxel::VoxelGrid;
 
 use serde::{Deserialize, Serialize};

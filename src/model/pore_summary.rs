@@ -20,4 +20,10 @@ pub struct PoreSummary {
     /// How the geometric porosity was computed (method and its tolerance).
     #[serde(default)]
     pub porosity_method: String,
+    /// The bed's bulk region (where the headline transport numbers are measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bulk: Option<super::BulkRegion>,
+    /// Pore fraction of every z layer of the voxel image, bottom plate first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub porosity_profile: Vec<f64>,
 }

@@ -6,8 +6,11 @@
 //!   overlaps counted once (exact chords along z, refined midpoint rule in x-y to 1e-4).
 //! - [`connected_fluid`](connectivity::connected_fluid): pore voxels that percolate across the
 //!   domain along one axis (6-connectivity, periodic-aware; closed pores removed).
+//! - [`bulk_layers`](bulk::bulk_layers): the bed's bulk region away from both plates, and the
+//!   planar porosity profile along z ([`bulk::planar_porosity`]).
 //! - [`summarise`](summary::summarise): all of the above as a [`crate::model::PoreSummary`].
 
+pub mod bulk;
 pub mod connectivity;
 pub mod plates;
 pub mod porosity;

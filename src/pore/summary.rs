@@ -36,6 +36,8 @@ pub fn summarise(packing: &Packing, voxel_size_m: f64) -> (PoreSummary, VoxelGri
         shape: grid.shape,
         voxel_size_m: grid.voxel_size_m,
         porosity_method: method,
+        bulk: None,
+        porosity_profile: super::bulk::planar_porosity(&grid),
     };
     (summary, grid)
 }

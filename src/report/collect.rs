@@ -82,7 +82,9 @@ pub fn collect(run_dirs: &[PathBuf], out_dir: Option<&Path>) -> Result<CollectIn
             run,
         })
         .collect();
-    let figures = plots::figures(&plot_runs);
+    let mut figures = plots::figures(&plot_runs);
+    figures.extend(super::profile::profile_figure(&runs));
+    super::profile::write_profile_csv(&runs, &out.join("porosity_profile.csv"))?;
     let plot_paths = plots::draw_all(&figures, &out)?;
 
     // VTK, one folder per run when several.

@@ -96,6 +96,45 @@ pub struct ResultRow {
     /// Number of spheres and rigid bodies in the packing.
     pub spheres: Option<usize>,
     pub bodies: Option<usize>,
+    // ---- bulk region and resolution (docs/bulk.md) ----
+    /// Pore fraction of the bulk region (the interior layers the pinned transport columns are
+    /// measured in) and its thickness in particle diameters.
+    pub porosity_bulk: Option<f64>,
+    pub bulk_thickness_diameters: Option<f64>,
+    /// Voxel edge (m) and particle diameters (Sauter mean / equal-volume sphere) per voxel⁻¹.
+    pub voxel_size_m: Option<f64>,
+    pub voxels_per_diameter: Option<f64>,
+    /// Estimated relative error of the bulk permeability (companion solve on a grid twice as
+    /// coarse, Richardson), the extrapolated value, and whether the error meets the case's
+    /// `[flow] target_rel_error`.
+    pub permeability_xx_rel_error: Option<f64>,
+    pub permeability_yy_rel_error: Option<f64>,
+    pub permeability_zz_rel_error: Option<f64>,
+    pub permeability_xx_extrapolated_m2: Option<f64>,
+    pub permeability_yy_extrapolated_m2: Option<f64>,
+    pub permeability_zz_extrapolated_m2: Option<f64>,
+    pub resolved_xx: Option<bool>,
+    pub resolved_yy: Option<bool>,
+    pub resolved_zz: Option<bool>,
+    // ---- as confined between the plates: the whole bed, plates as walls along it,
+    // inlet-outlet through it ----
+    pub connected_porosity_x_confined: Option<f64>,
+    pub connected_porosity_y_confined: Option<f64>,
+    pub connected_porosity_z_confined: Option<f64>,
+    pub permeability_xx_confined_m2: Option<f64>,
+    pub permeability_yy_confined_m2: Option<f64>,
+    pub permeability_zz_confined_m2: Option<f64>,
+    pub tortuosity_streamline_xx_confined: Option<f64>,
+    pub tortuosity_streamline_yy_confined: Option<f64>,
+    pub tortuosity_streamline_zz_confined: Option<f64>,
+    pub tortuosity_hydraulic_xx_confined: Option<f64>,
+    pub tortuosity_hydraulic_yy_confined: Option<f64>,
+    pub tortuosity_hydraulic_zz_confined: Option<f64>,
+    pub tortuosity_factor_xx_confined: Option<f64>,
+    pub tortuosity_factor_yy_confined: Option<f64>,
+    pub tortuosity_factor_zz_confined: Option<f64>,
+    /// Why bulk columns are blank (a bulk region too thin for a number, ...).
+    pub bulk_note: Option<String>,
     /// Cell model at this degree (`cell/<deg>/cell.json`): engine, discharged
     /// capacity (A h), depth of discharge, energy (W h), peak temperature (°C).
     pub cell_engine: Option<String>,
@@ -105,7 +144,82 @@ pub struct ResultRow {
     pub cell_t_max_c: Option<f64>,
 }
 
+/// The per-direction columns of one row, for one axis.
+struct AxisColumns<'a> {
+    connected_porosity: &'a mut Option<f64>,
+    permeability: &'a mut Option<f64>,
+    streamline: &'a mut Option<f64>,
+    hydraulic: &'a mut Option<f64>,
+    factor: &'a mut Option<f64>,
+    effective_streamline: &'a mut Option<f64>,
+    effective_factor: &'a mut Option<f64>,
+    rel_error: &'a mut Option<f64>,
+    extrapolated: &'a mut Option<f64>,
+    resolved: &'a mut Option<bool>,
+    connected_porosity_confined: &'a mut Option<f64>,
+    permeability_confined: &'a mut Option<f64>,
+    streamline_confined: &'a mut Option<f64>,
+    hydraulic_confined: &'a mut Option<f64>,
+    factor_confined: &'a mut Option<f64>,
+}
+
 impl ResultRow {
+    fn axis_columns(&mut self, axis: Axis) -> AxisColumns<'_> {
+        match axis {
+            Axis::X => AxisColumns {
+                connected_porosity: &mut self.connected_porosity_x,
+                permeability: &mut self.permeability_xx_m2,
+                streamline: &mut self.tortuosity_streamline_xx,
+                hydraulic: &mut self.tortuosity_hydraulic_xx,
+                factor: &mut self.tortuosity_factor_xx,
+                effective_streamline: &mut self.effective_transport_streamline_xx,
+                effective_factor: &mut self.effective_transport_factor_xx,
+                rel_error: &mut self.permeability_xx_rel_error,
+                extrapolated: &mut self.permeability_xx_extrapolated_m2,
+                resolved: &mut self.resolved_xx,
+                connected_porosity_confined: &mut self.connected_porosity_x_confined,
+                permeability_confined: &mut self.permeability_xx_confined_m2,
+                streamline_confined: &mut self.tortuosity_streamline_xx_confined,
+                hydraulic_confined: &mut self.tortuosity_hydraulic_xx_confined,
+                factor_confined: &mut self.tortuosity_factor_xx_confined,
+            },
+            Axis::Y => AxisColumns {
+                connected_porosity: &mut self.connected_porosity_y,
+                permeability: &mut self.permeability_yy_m2,
+                streamline: &mut self.tortuosity_streamline_yy,
+                hydraulic: &mut self.tortuosity_hydraulic_yy,
+                factor: &mut self.tortuosity_factor_yy,
+                effective_streamline: &mut self.effective_transport_streamline_yy,
+                effective_factor: &mut self.effective_transport_factor_yy,
+                rel_error: &mut self.permeability_yy_rel_error,
+                extrapolated: &mut self.permeability_yy_extrapolated_m2,
+                resolved: &mut self.resolved_yy,
+                connected_porosity_confined: &mut self.connected_porosity_y_confined,
+                permeability_confined: &mut self.permeability_yy_confined_m2,
+                streamline_confined: &mut self.tortuosity_streamline_yy_confined,
+                hydraulic_confined: &mut self.tortuosity_hydraulic_yy_confined,
+                factor_confined: &mut self.tortuosity_factor_yy_confined,
+            },
+            Axis::Z => AxisColumns {
+                connected_porosity: &mut self.connected_porosity_z,
+                permeability: &mut self.permeability_zz_m2,
+                streamline: &mut self.tortuosity_streamline_zz,
+                hydraulic: &mut self.tortuosity_hydraulic_zz,
+                factor: &mut self.tortuosity_factor_zz,
+                effective_streamline: &mut self.effective_transport_streamline_zz,
+                effective_factor: &mut self.effective_transport_factor_zz,
+                rel_error: &mut self.permeability_zz_rel_error,
+                extrapolated: &mut self.permeability_zz_extrapolated_m2,
+                resolved: &mut self.resolved_zz,
+                connected_porosity_confined: &mut self.connected_porosity_z_confined,
+                permeability_confined: &mut self.permeability_zz_confined_m2,
+                streamline_confined: &mut self.tortuosity_streamline_zz_confined,
+                hydraulic_confined: &mut self.tortuosity_hydraulic_zz_confined,
+                factor_confined: &mut self.tortuosity_factor_zz_confined,
+            },
+        }
+    }
+
     /// Permeability along `axis`.
     pub fn permeability(&self, axis: Axis) -> Option<f64> {
         match axis {
@@ -176,6 +290,28 @@ impl ResultRow {
             ("tortuosity_factor_zz", self.tortuosity_factor_zz),
             ("inclination_deg_mean", self.inclination_deg_mean),
             ("top_force_n", self.top_force_n),
+            ("porosity_bulk", self.porosity_bulk),
+            ("permeability_xx_rel_error", self.permeability_xx_rel_error),
+            ("permeability_yy_rel_error", self.permeability_yy_rel_error),
+            ("permeability_zz_rel_error", self.permeability_zz_rel_error),
+            ("permeability_xx_confined_m2", self.permeability_xx_confined_m2),
+            ("permeability_yy_confined_m2", self.permeability_yy_confined_m2),
+            ("permeability_zz_confined_m2", self.permeability_zz_confined_m2),
+            (
+                "tortuosity_streamline_xx_confined",
+                self.tortuosity_streamline_xx_confined,
+            ),
+            (
+                "tortuosity_streamline_yy_confined",
+                self.tortuosity_streamline_yy_confined,
+            ),
+            (
+                "tortuosity_streamline_zz_confined",
+                self.tortuosity_streamline_zz_confined,
+            ),
+            ("tortuosity_factor_xx_confined", self.tortuosity_factor_xx_confined),
+            ("tortuosity_factor_yy_confined", self.tortuosity_factor_yy_confined),
+            ("tortuosity_factor_zz_confined", self.tortuosity_factor_zz_confined),
             ("cell_capacity_ah", self.cell_capacity_ah),
             ("cell_dod", self.cell_dod),
             ("cell_energy_wh", self.cell_energy_wh),
@@ -215,49 +351,48 @@ pub fn rows_for_run(run: &RunData) -> Vec<ResultRow> {
                 r.bed_height_m = Some(ps.bed_height_m);
                 r.porosity = Some(ps.porosity);
                 r.porosity_voxel = Some(ps.porosity_voxel);
-                r.connected_porosity_x = ps.connected_porosity.get("x").copied();
-                r.connected_porosity_y = ps.connected_porosity.get("y").copied();
-                r.connected_porosity_z = ps.connected_porosity.get("z").copied();
+                r.connected_porosity_x_confined = ps.connected_porosity.get("x").copied();
+                r.connected_porosity_y_confined = ps.connected_porosity.get("y").copied();
+                r.connected_porosity_z_confined = ps.connected_porosity.get("z").copied();
+                r.voxel_size_m = Some(ps.voxel_size_m);
+                if let Some(b) = &ps.bulk {
+                    if ps.voxel_size_m > 0.0 {
+                        r.voxels_per_diameter = Some(b.diameter_m / ps.voxel_size_m);
+                    }
+                    r.porosity_bulk = Some(b.porosity);
+                    r.bulk_thickness_diameters = Some(b.thickness_diameters);
+                    r.bulk_note = b.too_thin.clone();
+                }
             }
             let mut solvers: Vec<String> = Vec::new();
+            let porosity = r.porosity;
             for (axis, dd) in &d.flow {
                 let Some(t) = &dd.transport else { continue };
                 if !solvers.contains(&t.solver) {
                     solvers.push(t.solver.clone());
                 }
-                let k = Some(t.permeability_m2);
-                let cp = Some(t.connected_porosity);
-                let eff_s = ratio(r.porosity, t.tortuosity_streamline);
-                let eff_f = ratio(r.porosity, t.tortuosity_factor);
-                match axis {
-                    Axis::X => {
-                        r.connected_porosity_x = cp;
-                        r.permeability_xx_m2 = k;
-                        r.tortuosity_streamline_xx = t.tortuosity_streamline;
-                        r.tortuosity_hydraulic_xx = t.tortuosity_hydraulic;
-                        r.tortuosity_factor_xx = t.tortuosity_factor;
-                        r.effective_transport_streamline_xx = eff_s;
-                        r.effective_transport_factor_xx = eff_f;
-                    }
-                    Axis::Y => {
-                        r.connected_porosity_y = cp;
-                        r.permeability_yy_m2 = k;
-                        r.tortuosity_streamline_yy = t.tortuosity_streamline;
-                        r.tortuosity_hydraulic_yy = t.tortuosity_hydraulic;
-                        r.tortuosity_factor_yy = t.tortuosity_factor;
-                        r.effective_transport_streamline_yy = eff_s;
-                        r.effective_transport_factor_yy = eff_f;
-                    }
-                    Axis::Z => {
-                        r.connected_porosity_z = cp;
-                        r.permeability_zz_m2 = k;
-                        r.tortuosity_streamline_zz = t.tortuosity_streamline;
-                        r.tortuosity_hydraulic_zz = t.tortuosity_hydraulic;
-                        r.tortuosity_factor_zz = t.tortuosity_factor;
-                        r.effective_transport_streamline_zz = eff_s;
-                        r.effective_transport_factor_zz = eff_f;
-                    }
-                }
+                let c = r.axis_columns(*axis);
+                *c.connected_porosity_confined = Some(t.connected_porosity);
+                *c.permeability_confined = Some(t.permeability_m2);
+                *c.streamline_confined = t.tortuosity_streamline;
+                *c.hydraulic_confined = t.tortuosity_hydraulic;
+                *c.factor_confined = t.tortuosity_factor;
+                let Some(b) = &t.bulk else {
+                    // A record without bulk numbers: only the confined columns.
+                    *c.effective_streamline = ratio(porosity, t.tortuosity_streamline);
+                    *c.effective_factor = ratio(porosity, t.tortuosity_factor);
+                    continue;
+                };
+                *c.connected_porosity = b.connected_porosity;
+                *c.permeability = b.permeability_m2;
+                *c.streamline = b.tortuosity_streamline;
+                *c.hydraulic = b.tortuosity_hydraulic;
+                *c.factor = b.tortuosity_factor;
+                *c.effective_streamline = ratio(Some(b.porosity), b.tortuosity_streamline);
+                *c.effective_factor = ratio(Some(b.porosity), b.tortuosity_factor);
+                *c.rel_error = b.permeability_rel_error;
+                *c.extrapolated = b.permeability_extrapolated_m2;
+                *c.resolved = b.resolved;
             }
             if !solvers.is_empty() {
                 r.flow_engine = Some(solvers.join("+"));
@@ -476,28 +611,88 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
         } else {
             let _ = writeln!(s, "- **not finished**: {}", run.missing.join("; "));
         }
+        let run_rows: Vec<&ResultRow> = rows.iter().filter(|r| r.case == run.case_name).collect();
+        if let Some(r) = run_rows.iter().find(|r| r.voxel_size_m.is_some()) {
+            let _ = writeln!(
+                s,
+                "- voxel: {} µm, {} voxels per particle diameter",
+                fmt_opt(r.voxel_size_m, |h| format!("{:.4}", h * 1e6)),
+                fmt_opt(r.voxels_per_diameter, |v| format!("{v:.1}")),
+            );
+        }
         let _ = writeln!(s);
         let _ = writeln!(
             s,
-            "| degree % | porosity | K_xx (m²) | K_yy (m²) | K_zz (m²) | τ_xx | τ_yy | τ_zz | inclination (°) | top pressure (Pa) |"
+            "Bulk of the bed (the interior away from both plates, docs/bulk.md); K with its estimated \
+             resolution error, * where it misses the case's target:\n"
+        );
+        let _ = writeln!(
+            s,
+            "| degree % | porosity | porosity (bulk) | K_xx (m²) | K_yy (m²) | K_zz (m²) | τ_xx | τ_yy | τ_zz | τ_f,xx | τ_f,yy | τ_f,zz | inclination (°) | top pressure (Pa) |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        let e = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.3e}"));
+        let f4 = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.4}"));
+        let k = |v: Option<f64>, err: Option<f64>, ok: Option<bool>| match (v, err) {
+            (Some(v), Some(err)) => format!(
+                "{v:.3e} ± {:.1} %{}",
+                100.0 * err,
+                if ok == Some(false) { " *" } else { "" }
+            ),
+            (v, _) => e(v),
+        };
+        for r in &run_rows {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                r.degree_pct,
+                f4(r.porosity),
+                f4(r.porosity_bulk),
+                k(r.permeability_xx_m2, r.permeability_xx_rel_error, r.resolved_xx),
+                k(r.permeability_yy_m2, r.permeability_yy_rel_error, r.resolved_yy),
+                k(r.permeability_zz_m2, r.permeability_zz_rel_error, r.resolved_zz),
+                f4(r.tortuosity_streamline_xx),
+                f4(r.tortuosity_streamline_yy),
+                f4(r.tortuosity_streamline_zz),
+                f4(r.tortuosity_factor_xx),
+                f4(r.tortuosity_factor_yy),
+                f4(r.tortuosity_factor_zz),
+                fmt_opt(r.inclination_deg_mean, |x| format!("{x:.1}")),
+                e(r.top_pressure_pa),
+            );
+        }
+        let _ = writeln!(s);
+        for r in run_rows.iter().filter(|r| r.bulk_note.is_some()) {
+            let _ = writeln!(
+                s,
+                "- {} %: no bulk numbers: {}",
+                r.degree_pct,
+                r.bulk_note.as_deref().unwrap_or_default()
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nAs confined between the plates (whole bed; plates as no-slip walls along it, inlet-outlet through it):\n"
+        );
+        let _ = writeln!(
+            s,
+            "| degree % | K_xx (m²) | K_yy (m²) | K_zz (m²) | τ_xx | τ_yy | τ_zz | τ_f,xx | τ_f,yy | τ_f,zz |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for r in rows.iter().filter(|r| r.case == run.case_name) {
-            let e = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.3e}"));
-            let f4 = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.4}"));
+        for r in &run_rows {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.degree_pct,
-                f4(r.porosity),
-                e(r.permeability_xx_m2),
-                e(r.permeability_yy_m2),
-                e(r.permeability_zz_m2),
-                f4(r.tortuosity_streamline_xx),
-                f4(r.tortuosity_streamline_yy),
-                f4(r.tortuosity_streamline_zz),
-                fmt_opt(r.inclination_deg_mean, |x| format!("{x:.1}")),
-                e(r.top_pressure_pa),
+                e(r.permeability_xx_confined_m2),
+                e(r.permeability_yy_confined_m2),
+                e(r.permeability_zz_confined_m2),
+                f4(r.tortuosity_streamline_xx_confined),
+                f4(r.tortuosity_streamline_yy_confined),
+                f4(r.tortuosity_streamline_zz_confined),
+                f4(r.tortuosity_factor_xx_confined),
+                f4(r.tortuosity_factor_yy_confined),
+                f4(r.tortuosity_factor_zz_confined),
             );
         }
         let _ = writeln!(s);
@@ -505,7 +700,9 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
     let _ = writeln!(
         s,
         "Permeability is Darcy's with the superficial velocity (seed eq. 22); τ is the flux-weighted \
-         streamline tortuosity (eq. 21). Blank (–) = not computed. Every column is in `results.csv`.\n"
+         streamline tortuosity (eq. 21), τ_f the diffusive tortuosity factor (D_eff = D ε / τ_f, \
+         TauFactor's convention). Porosity is the whole bed's (the seed's); the bulk columns use \
+         the bulk region's. Blank (–) = not computed. Every column is in `results.csv`.\n"
     );
     if !plots.is_empty() {
         let _ = writeln!(s, "## Figures\n");

@@ -217,6 +217,9 @@ fn flow_side(
     );
     let mut staircase = case.clone();
     staircase.flow.subvoxel = false;
+    // The engines are compared on the same voxels; the coarse companion of the resolution
+    // estimate would only double the external engine's work.
+    staircase.flow.resolution_check = false;
     start_side(&rd, &staircase, &run_dir.plan())?;
     copy_tree(&run_dir.dem(), &rd.dem())?;
     copy_tree(&run_dir.root.join("pore"), &rd.root.join("pore"))?;

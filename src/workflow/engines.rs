@@ -7,10 +7,8 @@
 
 use super::rundir::RunDir;
 use crate::case::{Case, DemEngine, FlowEngine};
-use crate::metrics::transport::{transport_direction, FactorFn, TransportOptions};
-use crate::model::{
-    Axis, DirectionTransport, FlowField, FlowSolver, Packing, PoreSummary, VoxelGrid,
-};
+use crate::metrics::transport::TransportOptions;
+use crate::model::{Axis, DirectionTransport, FlowSolver, Packing, PoreSummary, VoxelGrid};
 use crate::Result;
 use std::path::PathBuf;
 
@@ -166,26 +164,22 @@ fn liggghts_dem_output(out: crate::engine::liggghts::LiggghtsOutput) -> DemStage
     }
 }
 
-/// Voxelise one packing: its summary and solid image.
+/// Voxelise one packing: its summary (with the bulk region) and solid image.
 pub fn run_pore(case: &Case, packing: &Packing) -> Result<(PoreSummary, VoxelGrid)> {
     let (mut summary, grid) = crate::pore::summarise(packing, case.pore.voxel_size_um * 1e-6);
     summary.degree_pct = packing.degree_pct;
+    summary.bulk = Some(crate::pore::bulk::bulk_layers(
+        &grid,
+        particle_diameter_m(case),
+        &case.pore.bulk_rule(),
+    ));
     Ok((summary, grid))
 }
 
-/// Everything a flow item needs besides the case.
-#[derive(Debug, Clone)]
-pub struct FlowItem<'a> {
-    pub grid: &'a VoxelGrid,
-    pub axis: Axis,
-    pub engine: FlowEngine,
-    /// Item directory `flow/<deg>/<dir>/` (external engines write their case here).
-    pub dir: PathBuf,
-    pub log_dir: PathBuf,
-    pub threads: usize,
-    /// The degree's packing: its analytic surfaces give the native engine sub-voxel walls
-    /// when `[flow] subvoxel = true` (required then; ignored otherwise).
-    pub packing: Option<&'a Packing>,
+/// The particle diameter lengths in the bed are measured in: the Sauter mean diameter for
+/// spheres; for ellipsoids the diameter of the sphere of equal volume.
+pub fn particle_diameter_m(case: &Case) -> f64 {
+    2.0 * cell_particle_radius_m(case)
 }
 
 /// Transport options of a case's `[flow]` block.
@@ -224,75 +218,6 @@ pub fn flow_solver(engine: FlowEngine) -> Box<dyn FlowSolver> {
 /// (OpenFOAM has no counterpart in this pipeline).
 pub fn factor_fn(grid: &VoxelGrid, fluid: &[bool], axis: Axis) -> Result<(f64, usize, bool)> {
     crate::flow::tortuosity_factor_default(grid, fluid, axis)
-}
-
-/// The flow solver of an item on the grid it is solved on (`plates`: the grid carries the
-/// plate layers): with `[flow] subvoxel` the native engine gets the packing's surfaces.
-fn item_solver(
-    case: &Case,
-    item: &FlowItem<'_>,
-    grid: &VoxelGrid,
-    plates: bool,
-) -> Result<Box<dyn FlowSolver>> {
-    if !(case.flow.subvoxel && item.engine == FlowEngine::Native) {
-        return Ok(flow_solver(item.engine));
-    }
-    let packing = item.packing.ok_or_else(|| {
-        crate::Error::stage(
-            "flow",
-            "[flow] subvoxel = true needs the degree's packing (dem/packing-<deg>.json)",
-        )
-    })?;
-    let surfaces = crate::flow::SolidSurfaces::from_packing(packing, grid, plates);
-    Ok(Box::new(
-        crate::flow::NativeStokes::new(crate::flow::StokesParams::default())
-            .with_surfaces(surfaces),
-    ))
-}
-
-/// Solve one direction of one degree and compute its metrics.
-pub fn run_flow(
-    case: &Case,
-    item: &FlowItem<'_>,
-) -> Result<(DirectionTransport, Option<FlowField>)> {
-    let workdir = match item.engine {
-        FlowEngine::Openfoam => Some(item.dir.clone()),
-        FlowEngine::Native => None,
-    };
-    let mut opts = transport_options(case, workdir, Some(item.log_dir.clone()), item.threads);
-    opts.axes = vec![item.axis];
-    let factor: FactorFn<'_> = &factor_fn;
-    let note_ignored = |t: &mut DirectionTransport| {
-        if case.flow.subvoxel && item.engine != FlowEngine::Native {
-            t.extra.insert(
-                "subvoxel".into(),
-                serde_json::json!("ignored: [flow] subvoxel applies to the native engine only; this engine used staircase voxel walls"),
-            );
-        }
-    };
-    if item.axis == Axis::Z {
-        let solver = item_solver(case, item, item.grid, false)?;
-        let (mut t, field) =
-            transport_direction(item.grid, item.axis, &opts, solver.as_ref(), Some(factor))?;
-        add_effective_transport(&mut t, item.grid.porosity());
-        note_ignored(&mut t);
-        return Ok((t, field));
-    }
-    // Along the bed the plates are walls: solve on the grid with plate layers
-    // and rescale what is normalised by the whole cross-section.
-    let walls = crate::pore::plates::with_plate_walls(item.grid);
-    let solver = item_solver(case, item, &walls.grid, true)?;
-    let (mut t, field) =
-        transport_direction(&walls.grid, item.axis, &opts, solver.as_ref(), Some(factor))?;
-    note_ignored(&mut t);
-    t.permeability_m2 *= walls.area_factor;
-    t.connected_porosity *= walls.area_factor;
-    t.extra.insert(
-        "plates".into(),
-        serde_json::json!("walls: one solid voxel layer per plate added for flow along the bed; permeability and connected porosity refer to the bed's cross-section"),
-    );
-    add_effective_transport(&mut t, item.grid.porosity());
-    Ok((t, field))
 }
 
 /// ε/τ (seed eq. 23–24) for both tortuosities, labelled, in the extras.

@@ -6,6 +6,7 @@
 //! - [`run`]: the stage loop with skip-if-current and `--jobs` workers.
 //! - [`crossval`]: `calsim crossval` (the other engine on the same inputs).
 //! - [`engines`]: glue from stages to the engines of each stage.
+//! - [`flow_item`]: one flow item: confined and bulk numbers, and the resolution estimate.
 //! - [`manifest`]: manifests, failure records, hashing, atomic writes.
 //! - [`lock`]: one `calsim run` per directory.
 //! - [`status`]: the done / pending / failed table.
@@ -13,6 +14,7 @@
 
 pub mod crossval;
 pub mod engines;
+pub mod flow_item;
 pub mod lock;
 pub mod manifest;
 pub mod plan;

@@ -8,7 +8,8 @@
 //! items run on `--jobs` workers; each worker's native solver gets its share
 //! of the cores, so the machine is not oversubscribed.
 
-use super::engines::{self, CellEngine, FlowItem};
+use super::engines::{self, CellEngine};
+use super::flow_item::{self, FlowItem};
 use super::lock::RunLock;
 use super::manifest::{
     hash_file, hash_json, is_current, read_json, write_atomic, write_failure, write_json_atomic,
@@ -372,13 +373,10 @@ fn run_flow_stage(
         let mut inputs = BTreeMap::new();
         inputs.insert("solid".to_string(), hash_file(&solid)?);
         inputs.insert("case.flow".to_string(), flow_hash.clone());
-        // Sub-voxel walls read the packing's surfaces: it is an input then.
-        let packing: Option<Packing> = if case.flow.subvoxel && engine == FlowEngine::Native {
-            inputs.insert("packing".to_string(), hash_file(&run_dir.packing(deg))?);
-            Some(read_json(&run_dir.packing(deg))?)
-        } else {
-            None
-        };
+        // The packing gives the bed's true height, the coarse companion grid and (with
+        // sub-voxel walls) the surfaces: it is an input.
+        inputs.insert("packing".to_string(), hash_file(&run_dir.packing(deg))?);
+        let packing: Packing = read_json(&run_dir.packing(deg))?;
         if !opts.force && is_current(&dir, name, &inputs) && dir.join("transport.json").is_file() {
             bar.inc(&item);
             return Ok(false);
@@ -394,9 +392,11 @@ fn run_flow_stage(
                 dir: dir.clone(),
                 log_dir: run_dir.logs(),
                 threads,
-                packing: packing.as_ref(),
+                packing: Some(&packing),
+                bulk: summary.bulk.as_ref(),
+                diameter_m: engines::particle_diameter_m(case),
             };
-            let (transport, field) = engines::run_flow(case, &fi)?;
+            let (transport, field) = flow_item::run_flow(case, &fi)?;
             if let Some(f) = field {
                 write_json_atomic(&dir.join("field.json"), &f)?;
             }

@@ -1,0 +1,194 @@
+//! Bulk transport numbers of a bed: the window measurement against periodic references, the
+//! diffusive factor's ε convention, and the bulk columns of a real run.
+//!
+//! - An SC sphere array four cells tall between two plates: its bulk K (measured inside the
+//!   bulk region of the confined solve) equals the periodic unit cell's K, along the bed and
+//!   through it.
+//! - A straight channel beside a closed pore: τ_f carries the image's pore fraction
+//!   (TauFactor's ε), so τ_f = (channel + closed pore) / channel.
+//! - The demo bed at 0 %: the bulk K_zz / K_xy is nearer 1 than the confined one, and the
+//!   resolution columns are present and finite.
+
+mod common;
+
+use calsim::case::presets::preset_case;
+use calsim::case::FlowEngine;
+use calsim::flow::NativeStokes;
+use calsim::metrics::transport::{transport_image, TransportOptions};
+use calsim::model::{Axis, Packing, Sphere, VoxelGrid};
+use calsim::pore::bulk::{bulk_layers, BulkRule};
+use calsim::workflow::flow_item::{run_flow, FlowItem};
+
+/// An SC array of spheres of solid fraction `c`, `cells_z` cells tall and 2 × 2 wide, cell
+/// side `a`, between plates at the cell boundaries (the array's symmetry planes).
+fn sc_bed(c: f64, a: f64, cells_z: usize) -> Packing {
+    let r = (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * a;
+    let mut spheres = Vec::new();
+    for k in 0..cells_z {
+        for j in 0..2 {
+            for i in 0..2 {
+                let p = [(i as f64 + 0.5) * a, (j as f64 + 0.5) * a, (k as f64 + 0.5) * a];
+                spheres.push(Sphere::free(spheres.len() as u64, p, r));
+            }
+        }
+    }
+    let h = cells_z as f64 * a;
+    Packing::of_spheres("test", [2.0 * a, 2.0 * a, 2.0 * h], h, spheres)
+}
+
+/// The periodic K of one SC unit cell along `axis`, on `n` voxels per side.
+fn unit_cell_k(c: f64, a: f64, n: usize, axis: Axis) -> f64 {
+    let (g, _) = common::flow::sc_array(n, c, a / n as f64);
+    let opts = TransportOptions {
+        axes: vec![axis],
+        viscosity_pa_s: 3.2e-3,
+        density_kg_m3: 1300.0,
+        threads: 2,
+        ..TransportOptions::default()
+    };
+    let solver = NativeStokes::new(Default::default());
+    transport_image(&g, &opts, &solver, None).unwrap().directions[axis.name()].permeability_m2
+}
+
+#[test]
+fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
+    let (c, a, n) = (0.216, 10e-6, 16);
+    let packing = sc_bed(c, a, 4);
+    let grid = calsim::pore::voxelise(&packing, a / n as f64);
+    assert_eq!(grid.shape, [32, 32, 64]);
+    let d = 2.0 * (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * a;
+    let region = bulk_layers(&grid, d, &BulkRule::default());
+    assert!(region.too_thin.is_none(), "{region:?}");
+    let mut case = preset_case("demo").unwrap();
+    case.flow.resolution_check = false;
+    let dir = tempfile::tempdir().unwrap();
+    for axis in [Axis::X, Axis::Z] {
+        let item = FlowItem {
+            grid: &grid,
+            axis,
+            engine: FlowEngine::Native,
+            dir: dir.path().to_path_buf(),
+            log_dir: dir.path().to_path_buf(),
+            threads: 2,
+            packing: Some(&packing),
+            bulk: Some(&region),
+            diameter_m: d,
+        };
+        let (t, _) = run_flow(&case, &item).unwrap();
+        let bulk = t.bulk.expect("bulk numbers");
+        let k_bulk = bulk.permeability_m2.unwrap();
+        let k_cell = unit_cell_k(c, a, n, axis);
+        let rel = k_bulk / k_cell - 1.0;
+        println!(
+            "{axis}: bulk {k_bulk:.4e}, periodic cell {k_cell:.4e} ({:+.2} %), confined {:.4e}",
+            100.0 * rel,
+            t.permeability_m2
+        );
+        assert!(rel.abs() < 0.02, "{axis}: bulk {k_bulk} vs cell {k_cell}");
+        // The confined value carries the walls (along the bed) or the reservoirs (through it).
+        assert!(t.permeability_m2 > 0.0);
+    }
+}
+
+#[test]
+fn tortuosity_factor_counts_closed_pores_in_epsilon() {
+    // A straight channel 4 × 4 voxels along x in a 16³ solid, plus a closed 4³ pore.
+    let mut g = VoxelGrid {
+        shape: [16, 16, 16],
+        voxel_size_m: 1e-6,
+        origin_m: [0.0; 3],
+        solid: vec![true; 16 * 16 * 16],
+    };
+    for k in 2..6 {
+        for j in 2..6 {
+            for i in 0..16 {
+                let idx = g.index(i, j, k);
+                g.solid[idx] = false;
+            }
+        }
+    }
+    for k in 10..14 {
+        for j in 10..14 {
+            for i in 6..10 {
+                let idx = g.index(i, j, k);
+                g.solid[idx] = false;
+            }
+        }
+    }
+    let opts = TransportOptions {
+        axes: vec![Axis::X],
+        ..TransportOptions::default()
+    };
+    let solver = NativeStokes::new(Default::default());
+    let factor: calsim::metrics::transport::FactorFn<'_> =
+        &calsim::workflow::engines::factor_fn;
+    let r = transport_image(&g, &opts, &solver, Some(factor)).unwrap();
+    let tau = r.directions["x"].tortuosity_factor.unwrap();
+    // ε = (256 + 64) / 4096, D_eff / D = 256 / 4096: τ_f = 320 / 256.
+    assert!((tau - 1.25).abs() < 1e-3, "τ_f = {tau}");
+}
+
+#[test]
+fn demo_bed_bulk_is_nearer_isotropic_than_confined_and_carries_error_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("case.toml");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/demo.toml"),
+    )
+    .unwrap()
+    .replace("degrees_pct = [0, 10, 20, 30]", "degrees_pct = [0]");
+    assert!(text.contains("degrees_pct = [0]"), "{text}");
+    std::fs::write(&case, text).unwrap();
+    let run = dir.path().join("run");
+    for args in [
+        vec!["prepare", case.to_str().unwrap(), "-o", run.to_str().unwrap()],
+        vec!["run", run.to_str().unwrap(), "--quiet", "--jobs", "2"],
+        vec!["collect", run.to_str().unwrap()],
+    ] {
+        let o = common::calsim(&args, dir.path());
+        assert!(o.status.success(), "{args:?}: {}", common::text(&o));
+    }
+    let mut rdr = csv::Reader::from_path(run.join("results/results.csv")).unwrap();
+    let head: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let row: Vec<String> = rdr
+        .records()
+        .next()
+        .unwrap()
+        .unwrap()
+        .iter()
+        .map(String::from)
+        .collect();
+    let get = |name: &str| -> f64 {
+        let i = head
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"));
+        row[i]
+            .parse()
+            .unwrap_or_else(|_| panic!("{name} = {:?}", row[i]))
+    };
+    // K_zz over the mean of K_xx and K_yy, for the column suffix (bulk "_m2", confined
+    // "_confined_m2").
+    let ratio = |suffix: &str| {
+        get(&format!("permeability_zz{suffix}"))
+            / (0.5
+                * (get(&format!("permeability_xx{suffix}"))
+                    + get(&format!("permeability_yy{suffix}"))))
+    };
+    let bulk = ratio("_m2");
+    let confined = ratio("_confined_m2");
+    println!("demo at 0 %: K_zz / K_xy bulk {bulk:.3}, confined {confined:.3}");
+    assert!(
+        (bulk.ln()).abs() < (confined.ln()).abs(),
+        "bulk {bulk} confined {confined}"
+    );
+    for axis in ["xx", "yy", "zz"] {
+        let e = get(&format!("permeability_{axis}_rel_error"));
+        assert!(e.is_finite() && e >= 0.0, "{axis}: {e}");
+        let k = get(&format!("permeability_{axis}_extrapolated_m2"));
+        assert!(k.is_finite() && k > 0.0, "{axis}: {k}");
+    }
+    let profile = std::fs::read_to_string(run.join("results/porosity_profile.csv")).unwrap();
+    assert!(profile.lines().count() > 10, "{profile}");
+    assert!(profile.contains(",true") && profile.contains(",false"));
+}
