@@ -14,8 +14,8 @@
 //! type that breaks the fixture's schema is caught here).
 
 use calsim::model::{
-    Axis, Body, CathodeUsed, CellResult, ClumpLayout, DirectionTransport, FlowBoundary, FlowField,
-    Packing, PoreSummary, Sphere,
+    Axis, Body, BulkRegion, BulkTransport, CathodeUsed, CellResult, ClumpLayout,
+    DirectionTransport, FlowBoundary, FlowField, Packing, PoreSummary, Sphere,
 };
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -165,6 +165,29 @@ fn transport(eps: f64, axis: Axis, d: f64) -> DirectionTransport {
         iterations: 180 + d as usize,
         converged: true,
         wall_s: 0.05,
+        // The bulk region's numbers: a little less permeable and more tortuous than the
+        // confined ones (synthetic).
+        bulk: Some(BulkTransport {
+            z_layers: [1, 5],
+            z_lo_m: VOXEL,
+            z_hi_m: 5.0 * VOXEL,
+            thickness_diameters: 1.6,
+            porosity: eps * 0.97,
+            connected_porosity: Some(eps * 0.95),
+            permeability_m2: Some(0.8 * aniso * 2.0e-13 * eps.powi(3) / (1.0 - eps).powi(2)),
+            tortuosity_streamline: Some(1.02 + (0.12 + 0.002 * d) / aniso),
+            tortuosity_hydraulic: Some(1.02 + (0.125 + 0.002 * d) / aniso),
+            tortuosity_factor: Some((1.02 + (0.12 + 0.002 * d) / aniso).powi(2) * 1.1),
+            permeability_coarse_m2: Some(0.9 * aniso * 2.0e-13 * eps.powi(3) / (1.0 - eps).powi(2)),
+            coarse_voxel_size_m: Some(2.0 * VOXEL),
+            permeability_extrapolated_m2: Some(
+                0.7 * aniso * 2.0e-13 * eps.powi(3) / (1.0 - eps).powi(2),
+            ),
+            convergence_order: Some(1.0),
+            permeability_rel_error: Some(1.0 / 7.0),
+            resolved: Some(false),
+            notes: vec![],
+        }),
         extra,
     }
 }
@@ -355,6 +378,22 @@ directions = [\"x\", \"y\", \"z\"]\nviscosity_pa_s = 0.001\ndensity_kg_m3 = 1000
             shape,
             voxel_size_m: VOXEL,
             porosity_method: "synthetic fixture".into(),
+            bulk: Some(BulkRegion {
+                z_layers: [1, shape[2] - 1],
+                z_lo_m: VOXEL,
+                z_hi_m: (shape[2] - 1) as f64 * VOXEL,
+                diameter_m: 6e-6,
+                thickness_diameters: (shape[2] - 2) as f64 * VOXEL / 6e-6,
+                margin_diameters: 1.0,
+                porosity: eps_voxel * 0.97,
+                too_thin: None,
+            }),
+            porosity_profile: (0..shape[2])
+                .map(|k| {
+                    let plane = &solid[k * shape[0] * shape[1]..(k + 1) * shape[0] * shape[1]];
+                    plane.iter().filter(|s| !**s).count() as f64 / plane.len() as f64
+                })
+                .collect(),
         };
         write(root, &format!("pore/{l}/pore.json"), &json(&summary));
         npy_u8(shape, &solid, &root.join(format!("pore/{l}/solid.npy")));
