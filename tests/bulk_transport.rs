@@ -57,7 +57,14 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
     let grid = calsim::pore::voxelise(&packing, a / n as f64);
     assert_eq!(grid.shape, [32, 32, 64]);
     let d = 2.0 * (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * a;
-    let region = bulk_layers(&grid, d, &BulkRule::default());
+    // A window of whole lattice cells (one cell off each plate): a periodic medium's layer
+    // fluxes vary within a cell, so a window ending mid-cell would not average a period.
+    let rule = BulkRule {
+        margin_diameters: a / d,
+        ..BulkRule::default()
+    };
+    let region = bulk_layers(&grid, d, &rule);
+    assert_eq!(region.z_layers, [16, 48]);
     assert!(region.too_thin.is_none(), "{region:?}");
     let mut case = preset_case("demo").unwrap();
     case.flow.resolution_check = false;
@@ -136,8 +143,8 @@ fn demo_bed_bulk_is_nearer_isotropic_than_confined_and_carries_error_estimates()
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/demo.toml"),
     )
     .unwrap()
-    .replace("degrees_pct = [0, 10, 20, 30]", "degrees_pct = [0]");
-    assert!(text.contains("degrees_pct = [0]"), "{text}");
+        + "\n[calendering]\ndegrees_pct = [0]\n";
+    assert!(!text.contains("[calendering]\ndegrees_pct = [0, "), "{text}");
     std::fs::write(&case, text).unwrap();
     let run = dir.path().join("run");
     for args in [

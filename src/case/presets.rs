@@ -33,7 +33,7 @@ macro_rules! preset {
 pub const PRESETS: [Preset; 10] = [
     preset!(
         "demo",
-        "30 spheres of 10 µm in a 30 µm box: the whole pipeline in under two minutes"
+        "90 spheres of 10 µm in a 30 µm box: the whole pipeline in under two minutes"
     ),
     preset!("sphere-6um", "640 spheres of 6 µm, 50 µm box (seed 2.4)"),
     preset!("sphere-8um", "270 spheres of 8 µm, 50 µm box (seed 2.4)"),
@@ -158,12 +158,14 @@ mod tests {
             let loaded =
                 parse_case(p.text, Path::new(p.name)).unwrap_or_else(|e| panic!("{}: {e}", p.name));
             assert_eq!(loaded.case.name, p.name);
-            assert!(
-                loaded.warnings.is_empty(),
-                "{}: {:?}",
-                p.name,
-                loaded.warnings
-            );
+            // The one warning a preset may carry is the resolution forecast: the presets'
+            // voxels are coarser than the bulk permeability target needs (docs/bulk.md).
+            let others: Vec<&String> = loaded
+                .warnings
+                .iter()
+                .filter(|w| !w.contains("flow.target_rel_error"))
+                .collect();
+            assert!(others.is_empty(), "{}: {:?}", p.name, loaded.warnings);
         }
     }
 
