@@ -19,9 +19,9 @@ fn model(subvoxel: bool) -> (f64, f64) {
     }
 }
 
-const STAIRCASE_C: f64 = 3.0;
+const STAIRCASE_C: f64 = 1.9;
 const STAIRCASE_P: f64 = 1.0;
-const SUBVOXEL_C: f64 = 10.0;
+const SUBVOXEL_C: f64 = 6.5;
 const SUBVOXEL_P: f64 = 2.0;
 
 /// Predicted relative error of the bulk permeability at `voxels_per_diameter`.

@@ -263,7 +263,15 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
         grid: &coarse,
         ..item.clone()
     };
-    let solved = solve_bed(case, &coarse_item, &coarse, &item.dir.join("coarse"), false)?;
+    // The estimate is an addition: a companion that fails leaves the item's numbers standing.
+    let solved = match solve_bed(case, &coarse_item, &coarse, &item.dir.join("coarse"), false) {
+        Ok(s) => s,
+        Err(e) => {
+            bulk.notes
+                .push(format!("no resolution estimate: the coarse companion solve failed: {e}"));
+            return Ok(());
+        }
+    };
     let k_coarse = solved
         .field
         .as_ref()
