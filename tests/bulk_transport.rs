@@ -56,14 +56,10 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
     let packing = sc_bed(c, a, 4);
     let grid = calsim::pore::voxelise(&packing, a / n as f64);
     assert_eq!(grid.shape, [32, 32, 64]);
-    let d = 2.0 * (3.0 * c / (4.0 * std::f64::consts::PI)).cbrt() * a;
-    // A window of whole lattice cells (one cell off each plate): a periodic medium's layer
-    // fluxes vary within a cell, so a window ending mid-cell would not average a period.
-    let rule = BulkRule {
-        margin_diameters: a / d,
-        ..BulkRule::default()
-    };
-    let region = bulk_layers(&grid, d, &rule);
+    // Lengths in lattice cells: a window of whole cells (one cell off each plate) and end
+    // slabs one cell thick, since a periodic medium's layer fluxes and pressures vary within
+    // a cell and only whole periods average them exactly.
+    let region = bulk_layers(&grid, a, &BulkRule::default());
     assert_eq!(region.z_layers, [16, 48]);
     assert!(region.too_thin.is_none(), "{region:?}");
     let mut case = preset_case("demo").unwrap();
@@ -79,7 +75,7 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
             threads: 2,
             packing: Some(&packing),
             bulk: Some(&region),
-            diameter_m: d,
+            diameter_m: a,
         };
         let (t, _) = run_flow(&case, &item).unwrap();
         let bulk = t.bulk.expect("bulk numbers");

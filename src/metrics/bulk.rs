@@ -8,9 +8,12 @@
 //! - Along the bed (x, y, driven periodically by a mean pressure gradient `G`): the flux
 //!   through the window's part of every flow face layer, over the window's cross-section,
 //!   `K = μ U_w / G` ([`window_permeability`]).
-//! - Through the bed (z): the flux is the same on every plane; the gradient is the
-//!   least-squares slope of the plane-averaged fluid pressure over the window's layers
-//!   (an intrinsic phase average, Whitaker 1986), `K = μ U_s / (−dp/dz)`.
+//! - Through the bed (z): the flux is the same on every plane; the gradient is the difference
+//!   of the intrinsic phase averages of the pressure (Whitaker 1986) over two slabs at the
+//!   window's ends, each `slab_layers` thick (one particle diameter), over the distance of
+//!   their centres: `K = μ U_s / (−dp/dz)`. For a periodic medium and slabs one period thick
+//!   this is exact (the periodic part of the pressure averages to the same value in both);
+//!   the least-squares slope over single planes is not.
 //! - [`window_hydraulic_tortuosity`]: ⟨|u|⟩/⟨u_i⟩ over the window's fluid cells.
 //! - [`window_diffusive_factor`]: the diffusive tortuosity factor the same way from a solved
 //!   concentration field (flux over gradient inside the window; TauFactor's ε, the window's
@@ -23,9 +26,14 @@ use super::permeability::interior_pressure_drop;
 use crate::model::{Axis, FlowBoundary, FlowField};
 use std::ops::Range;
 
-/// Bulk permeability (m², superficial) of `field` in the z layers `window` of its grid; None
-/// when the window holds no fluid, no flow, or no measurable gradient.
-pub fn window_permeability(field: &FlowField, window: Range<usize>) -> Option<f64> {
+/// Bulk permeability (m², superficial) of `field` in the z layers `window` of its grid (through
+/// the bed the gradient between end slabs `slab_layers` thick); None when the window holds no
+/// fluid, no flow, or no measurable gradient.
+pub fn window_permeability(
+    field: &FlowField,
+    window: Range<usize>,
+    slab_layers: usize,
+) -> Option<f64> {
     let window = clamp(window, field.shape[2]);
     if window.is_empty() {
         return None;
@@ -37,7 +45,13 @@ pub fn window_permeability(field: &FlowField, window: Range<usize>) -> Option<f6
             FlowBoundary::Periodic {
                 pressure_gradient_pa_m,
             } => pressure_gradient_pa_m,
-            FlowBoundary::InletOutlet { .. } => -pressure_slope(field, window)?,
+            FlowBoundary::InletOutlet { .. } => {
+                let pressure = |c: usize| field.fluid[c].then(|| field.pressure_pa[c]);
+                if field.pressure_pa.len() != field.fluid.len() {
+                    return None;
+                }
+                -slab_gradient(field.shape, &pressure, window, slab_layers)? / field.voxel_size_m
+            }
         };
         return (g > 0.0 && u_s.is_finite()).then(|| mu * u_s / g);
     }
@@ -68,39 +82,34 @@ fn window_flux_density(field: &FlowField, window: Range<usize>) -> Option<f64> {
     (cells > 0).then(|| sum / cells as f64)
 }
 
-/// Least-squares slope (Pa/m) of the plane-averaged fluid pressure over the z layers `window`.
-fn pressure_slope(field: &FlowField, window: Range<usize>) -> Option<f64> {
-    if field.pressure_pa.len() != field.fluid.len() {
+/// Gradient along z (per layer) of the intrinsic average of `value` (None outside the phase)
+/// between two slabs of `slab` layers at the ends of `window`, on a grid of `shape`.
+fn slab_gradient(
+    shape: [usize; 3],
+    value: &dyn Fn(usize) -> Option<f64>,
+    window: Range<usize>,
+    slab: usize,
+) -> Option<f64> {
+    let slab = slab.clamp(1, (window.len() / 2).max(1));
+    if window.len() < slab + 1 {
         return None;
     }
-    let plane = field.shape[0] * field.shape[1];
-    let means: Vec<(f64, f64)> = window
-        .filter_map(|k| {
-            let cells = k * plane..(k + 1) * plane;
-            let (mut s, mut n) = (0.0, 0usize);
-            for c in cells {
-                if field.fluid[c] {
-                    s += field.pressure_pa[c];
-                    n += 1;
-                }
+    let plane = shape[0] * shape[1];
+    let mean = |layers: Range<usize>| {
+        let (mut s, mut n) = (0.0, 0usize);
+        for c in layers.start * plane..layers.end * plane {
+            if let Some(v) = value(c) {
+                s += v;
+                n += 1;
             }
-            (n > 0).then(|| (k as f64 * field.voxel_size_m, s / n as f64))
-        })
-        .collect();
-    least_squares_slope(&means)
-}
-
-/// Slope of the least-squares line through `points` (x, y); None below two distinct x.
-pub fn least_squares_slope(points: &[(f64, f64)]) -> Option<f64> {
-    if points.len() < 2 {
-        return None;
-    }
-    let n = points.len() as f64;
-    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    (sxx > 0.0).then(|| sxy / sxx).filter(|s| s.is_finite())
+        }
+        (n > 0).then(|| s / n as f64)
+    };
+    let low = mean(window.start..window.start + slab)?;
+    let high = mean(window.end - slab..window.end)?;
+    let distance = (window.len() - slab) as f64;
+    let g = (high - low) / distance;
+    g.is_finite().then_some(g)
 }
 
 /// ⟨|u|⟩/⟨u_i⟩ over the fluid cells of the z layers `window` (and of the porous layers along
@@ -146,14 +155,15 @@ pub fn window_connected_porosity(
 /// and ∇c_w the mean gradient there. Along x or y the gradient is the imposed one (1/N over
 /// the N cells, TauFactor's length) and the flux is summed over the window's interior faces;
 /// along z the flux is the total one (every plane carries it: `total_flux`, in units of one
-/// cell face) and the gradient the least-squares slope of the plane-averaged concentration of
-/// `pore` cells over the window.
+/// cell face) and the gradient that of the intrinsic average concentration of `pore` cells
+/// between end slabs `slab_layers` thick, as for the permeability.
 pub fn window_diffusive_factor(
     shape: [usize; 3],
     pore: &[bool],
     concentration: &[f64],
     axis: Axis,
     window: Range<usize>,
+    slab_layers: usize,
     porosity: f64,
     total_flux: f64,
 ) -> Option<f64> {
@@ -164,21 +174,8 @@ pub fn window_diffusive_factor(
     let [nx, ny, _] = shape;
     let idx = |i: usize, j: usize, k: usize| i + nx * (j + ny * k);
     if axis == Axis::Z {
-        let means: Vec<(f64, f64)> = window
-            .filter_map(|k| {
-                let (mut s, mut n) = (0.0, 0usize);
-                for j in 0..ny {
-                    for i in 0..nx {
-                        if pore[idx(i, j, k)] {
-                            s += concentration[idx(i, j, k)];
-                            n += 1;
-                        }
-                    }
-                }
-                (n > 0).then(|| (k as f64, s / n as f64))
-            })
-            .collect();
-        let slope = -least_squares_slope(&means)?;
+        let value = |c: usize| pore[c].then(|| concentration[c]);
+        let slope = -slab_gradient(shape, &value, window, slab_layers)?;
         let j = total_flux / (nx * ny) as f64;
         return (j > 0.0 && slope > 0.0).then(|| porosity * slope / j);
     }
@@ -219,13 +216,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn slope_of_a_line() {
-        let pts: Vec<(f64, f64)> = (0..5).map(|i| (i as f64, 3.0 - 2.0 * i as f64)).collect();
-        assert!((least_squares_slope(&pts).unwrap() + 2.0).abs() < 1e-12);
-        assert!(least_squares_slope(&pts[..1]).is_none());
-    }
-
-    #[test]
     fn open_box_factor_is_one_in_every_window() {
         // Linear concentration through an open box: τ_f = 1 along z and x.
         let shape = [4, 4, 10];
@@ -235,11 +225,11 @@ mod tests {
             .map(|v| 1.0 - ((v / 16) as f64 + 0.5) / 10.0)
             .collect();
         // Total flux: 1/N per face × 16 faces.
-        let tz =
-            window_diffusive_factor(shape, &pore, &cz, Axis::Z, 3..7, 1.0, 16.0 / 10.0).unwrap();
+        let tz = window_diffusive_factor(shape, &pore, &cz, Axis::Z, 3..7, 2, 1.0, 16.0 / 10.0)
+            .unwrap();
         assert!((tz - 1.0).abs() < 1e-12, "{tz}");
         let cx: Vec<f64> = (0..n).map(|v| 1.0 - ((v % 4) as f64 + 0.5) / 4.0).collect();
-        let tx = window_diffusive_factor(shape, &pore, &cx, Axis::X, 3..7, 1.0, 0.0).unwrap();
+        let tx = window_diffusive_factor(shape, &pore, &cx, Axis::X, 3..7, 2, 1.0, 0.0).unwrap();
         assert!((tx - 1.0).abs() < 1e-12, "{tx}");
     }
 }

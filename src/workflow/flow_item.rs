@@ -182,6 +182,12 @@ fn solve_bed(
     })
 }
 
+/// Thickness (layers) of the end slabs a gradient through the bed is taken between: one
+/// particle diameter.
+fn slab_layers(region: &BulkRegion, grid: &VoxelGrid) -> usize {
+    ((region.diameter_m / grid.voxel_size_m).round() as usize).max(1)
+}
+
 /// The bulk numbers of a solved bed in `region` (bed-grid layers).
 fn bulk_numbers(
     solved: &BedSolve,
@@ -209,8 +215,9 @@ fn bulk_numbers(
         return bulk;
     };
     let window = region.shifted(solved.layer_offset);
+    let slab = slab_layers(region, grid);
     bulk.connected_porosity = window_connected_porosity(field.shape, &field.fluid, window.clone());
-    bulk.permeability_m2 = window_permeability(field, window.clone());
+    bulk.permeability_m2 = window_permeability(field, window.clone(), slab);
     let tr = streamline_tortuosity_in(field, &TracerParams::default(), Some(window.clone()));
     bulk.tortuosity_streamline = tr.mean.is_finite().then_some(tr.mean);
     bulk.tortuosity_hydraulic = window_hydraulic_tortuosity(field, window);
@@ -226,6 +233,7 @@ fn bulk_numbers(
             &d.concentration,
             axis,
             region.layers(),
+            slab,
             region.porosity,
             total_flux,
         );
@@ -275,7 +283,13 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
     let k_coarse = solved
         .field
         .as_ref()
-        .and_then(|f| window_permeability(f, region.shifted(solved.layer_offset)));
+        .and_then(|f| {
+            window_permeability(
+                f,
+                region.shifted(solved.layer_offset),
+                slab_layers(&region, &coarse),
+            )
+        });
     bulk.coarse_voxel_size_m = Some(coarse.voxel_size_m);
     bulk.permeability_coarse_m2 = k_coarse;
     let Some(kc) = k_coarse.filter(|v| *v > 0.0) else {
