@@ -134,9 +134,10 @@ fn a_changed_native_value_fails_reproduce() {
     copy_dir(&run, &other);
     let p = other.join("flow/20/z/transport.json");
     let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
-    let k = v["permeability_m2"].as_f64().unwrap();
+    // The pinned column is the bulk value.
+    let k = v["bulk"]["permeability_m2"].as_f64().unwrap();
     // One ulp: native stages must be bit-identical.
-    v["permeability_m2"] = serde_json::json!(f64::from_bits(k.to_bits() + 1));
+    v["bulk"]["permeability_m2"] = serde_json::json!(f64::from_bits(k.to_bits() + 1));
     std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
     let rep = archive::compare_results(&run, &other, &Tolerances::default()).unwrap();
     let bad: Vec<_> = rep.items.iter().filter(|i| !i.pass).collect();

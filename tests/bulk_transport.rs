@@ -27,7 +27,11 @@ fn sc_bed(c: f64, a: f64, cells_z: usize) -> Packing {
     for k in 0..cells_z {
         for j in 0..2 {
             for i in 0..2 {
-                let p = [(i as f64 + 0.5) * a, (j as f64 + 0.5) * a, (k as f64 + 0.5) * a];
+                let p = [
+                    (i as f64 + 0.5) * a,
+                    (j as f64 + 0.5) * a,
+                    (k as f64 + 0.5) * a,
+                ];
                 spheres.push(Sphere::free(spheres.len() as u64, p, r));
             }
         }
@@ -47,7 +51,10 @@ fn unit_cell_k(c: f64, a: f64, n: usize, axis: Axis) -> f64 {
         ..TransportOptions::default()
     };
     let solver = NativeStokes::new(Default::default());
-    transport_image(&g, &opts, &solver, None).unwrap().directions[axis.name()].permeability_m2
+    transport_image(&g, &opts, &solver, None)
+        .unwrap()
+        .directions[axis.name()]
+    .permeability_m2
 }
 
 #[test]
@@ -123,8 +130,7 @@ fn tortuosity_factor_counts_closed_pores_in_epsilon() {
         ..TransportOptions::default()
     };
     let solver = NativeStokes::new(Default::default());
-    let factor: calsim::metrics::transport::FactorFn<'_> =
-        &calsim::workflow::engines::factor_fn;
+    let factor: calsim::metrics::transport::FactorFn<'_> = &calsim::workflow::engines::factor_fn;
     let r = transport_image(&g, &opts, &solver, Some(factor)).unwrap();
     let tau = r.directions["x"].tortuosity_factor.unwrap();
     // ε = (256 + 64) / 4096, D_eff / D = 256 / 4096: τ_f = 320 / 256.
@@ -140,11 +146,19 @@ fn demo_bed_bulk_is_nearer_isotropic_than_confined_and_carries_error_estimates()
     )
     .unwrap()
         + "\n[calendering]\ndegrees_pct = [0]\n";
-    assert!(!text.contains("[calendering]\ndegrees_pct = [0, "), "{text}");
+    assert!(
+        !text.contains("[calendering]\ndegrees_pct = [0, "),
+        "{text}"
+    );
     std::fs::write(&case, text).unwrap();
     let run = dir.path().join("run");
     for args in [
-        vec!["prepare", case.to_str().unwrap(), "-o", run.to_str().unwrap()],
+        vec![
+            "prepare",
+            case.to_str().unwrap(),
+            "-o",
+            run.to_str().unwrap(),
+        ],
         vec!["run", run.to_str().unwrap(), "--quiet", "--jobs", "2"],
         vec!["collect", run.to_str().unwrap()],
     ] {

@@ -85,8 +85,11 @@ fn collect_writes_the_pinned_table_and_figures() {
     let t10: calsim::model::DirectionTransport =
         serde_json::from_slice(&std::fs::read(run.join("flow/10/x/transport.json")).unwrap())
             .unwrap();
+    // The pinned column is the bulk value, the whole bed's is the confined column.
     let k: f64 = rows[1][col("permeability_xx_m2")].parse().unwrap();
-    assert_eq!(k, t10.permeability_m2);
+    assert_eq!(Some(k), t10.bulk.as_ref().and_then(|b| b.permeability_m2));
+    let k_confined: f64 = rows[1][col("permeability_xx_confined_m2")].parse().unwrap();
+    assert_eq!(k_confined, t10.permeability_m2);
     // Inclination from the bodies of the packing.
     let p10: calsim::model::Packing =
         serde_json::from_slice(&std::fs::read(run.join("dem/packing-10.json")).unwrap()).unwrap();

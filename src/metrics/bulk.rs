@@ -225,8 +225,8 @@ mod tests {
             .map(|v| 1.0 - ((v / 16) as f64 + 0.5) / 10.0)
             .collect();
         // Total flux: 1/N per face × 16 faces.
-        let tz = window_diffusive_factor(shape, &pore, &cz, Axis::Z, 3..7, 2, 1.0, 16.0 / 10.0)
-            .unwrap();
+        let tz =
+            window_diffusive_factor(shape, &pore, &cz, Axis::Z, 3..7, 2, 1.0, 16.0 / 10.0).unwrap();
         assert!((tz - 1.0).abs() < 1e-12, "{tz}");
         let cx: Vec<f64> = (0..n).map(|v| 1.0 - ((v % 4) as f64 + 0.5) / 4.0).collect();
         let tx = window_diffusive_factor(shape, &pore, &cx, Axis::X, 3..7, 2, 1.0, 0.0).unwrap();

@@ -119,9 +119,7 @@ fn seeds_and_tracer<'a>(
             idx[c] = q;
             let u = field.face_velocity_m_s[a]
                 [field.face_index(field.direction, idx[0], idx[1], idx[2])];
-            if u > 0.0
-                && in_window(idx[2])
-                && field.fluid[field.cell_index(idx[0], idx[1], idx[2])]
+            if u > 0.0 && in_window(idx[2]) && field.fluid[field.cell_index(idx[0], idx[1], idx[2])]
             {
                 faces.push((idx, u));
             }

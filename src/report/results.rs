@@ -294,9 +294,18 @@ impl ResultRow {
             ("permeability_xx_rel_error", self.permeability_xx_rel_error),
             ("permeability_yy_rel_error", self.permeability_yy_rel_error),
             ("permeability_zz_rel_error", self.permeability_zz_rel_error),
-            ("permeability_xx_confined_m2", self.permeability_xx_confined_m2),
-            ("permeability_yy_confined_m2", self.permeability_yy_confined_m2),
-            ("permeability_zz_confined_m2", self.permeability_zz_confined_m2),
+            (
+                "permeability_xx_confined_m2",
+                self.permeability_xx_confined_m2,
+            ),
+            (
+                "permeability_yy_confined_m2",
+                self.permeability_yy_confined_m2,
+            ),
+            (
+                "permeability_zz_confined_m2",
+                self.permeability_zz_confined_m2,
+            ),
             (
                 "tortuosity_streamline_xx_confined",
                 self.tortuosity_streamline_xx_confined,
@@ -309,9 +318,18 @@ impl ResultRow {
                 "tortuosity_streamline_zz_confined",
                 self.tortuosity_streamline_zz_confined,
             ),
-            ("tortuosity_factor_xx_confined", self.tortuosity_factor_xx_confined),
-            ("tortuosity_factor_yy_confined", self.tortuosity_factor_yy_confined),
-            ("tortuosity_factor_zz_confined", self.tortuosity_factor_zz_confined),
+            (
+                "tortuosity_factor_xx_confined",
+                self.tortuosity_factor_xx_confined,
+            ),
+            (
+                "tortuosity_factor_yy_confined",
+                self.tortuosity_factor_yy_confined,
+            ),
+            (
+                "tortuosity_factor_zz_confined",
+                self.tortuosity_factor_zz_confined,
+            ),
             ("cell_capacity_ah", self.cell_capacity_ah),
             ("cell_dod", self.cell_dod),
             ("cell_energy_wh", self.cell_energy_wh),
@@ -630,7 +648,10 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
             s,
             "| degree % | porosity | porosity (bulk) | K_xx (m²) | K_yy (m²) | K_zz (m²) | τ_xx | τ_yy | τ_zz | τ_f,xx | τ_f,yy | τ_f,zz | inclination (°) | top pressure (Pa) |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(
+            s,
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
         let e = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.3e}"));
         let f4 = |v: Option<f64>| fmt_opt(v, |x| format!("{x:.4}"));
         let k = |v: Option<f64>, err: Option<f64>, ok: Option<bool>| match (v, err) {
@@ -648,9 +669,21 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
                 r.degree_pct,
                 f4(r.porosity),
                 f4(r.porosity_bulk),
-                k(r.permeability_xx_m2, r.permeability_xx_rel_error, r.resolved_xx),
-                k(r.permeability_yy_m2, r.permeability_yy_rel_error, r.resolved_yy),
-                k(r.permeability_zz_m2, r.permeability_zz_rel_error, r.resolved_zz),
+                k(
+                    r.permeability_xx_m2,
+                    r.permeability_xx_rel_error,
+                    r.resolved_xx
+                ),
+                k(
+                    r.permeability_yy_m2,
+                    r.permeability_yy_rel_error,
+                    r.resolved_yy
+                ),
+                k(
+                    r.permeability_zz_m2,
+                    r.permeability_zz_rel_error,
+                    r.resolved_zz
+                ),
                 f4(r.tortuosity_streamline_xx),
                 f4(r.tortuosity_streamline_yy),
                 f4(r.tortuosity_streamline_zz),

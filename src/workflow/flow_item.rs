@@ -162,7 +162,8 @@ fn solve_bed(
     let mut info = None;
     if diffusion {
         let pore: Vec<bool> = grid.solid.iter().map(|s| !s).collect();
-        let d = crate::flow::tortuosity_factor(grid, &pore, item.axis, &DiffusionParams::default())?;
+        let d =
+            crate::flow::tortuosity_factor(grid, &pore, item.axis, &DiffusionParams::default())?;
         t.tortuosity_factor = d.tau_factor.is_finite().then_some(d.tau_factor);
         t.extra.insert(
             "tortuosity_factor_iterations".into(),
@@ -210,8 +211,9 @@ fn bulk_numbers(
     let Some(field) = &solved.field else {
         bulk.connected_porosity = Some(0.0);
         bulk.permeability_m2 = Some(0.0);
-        bulk.notes
-            .push(format!("no pore path percolates along {axis}: permeability 0"));
+        bulk.notes.push(format!(
+            "no pore path percolates along {axis}: permeability 0"
+        ));
         return bulk;
     };
     let window = region.shifted(solved.layer_offset);
@@ -262,9 +264,8 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
     let coarse = crate::pore::voxelise(packing, 2.0 * h);
     let region = crate::pore::bulk::bulk_layers(&coarse, item.diameter_m, &case.pore.bulk_rule());
     if region.too_thin.is_some() || region.z_layers[1] <= region.z_layers[0] + 1 {
-        bulk.notes.push(
-            "no resolution estimate: the bulk region of the coarse grid is too thin".into(),
-        );
+        bulk.notes
+            .push("no resolution estimate: the bulk region of the coarse grid is too thin".into());
         return Ok(());
     }
     let coarse_item = FlowItem {
@@ -275,21 +276,19 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
     let solved = match solve_bed(case, &coarse_item, &coarse, &item.dir.join("coarse"), false) {
         Ok(s) => s,
         Err(e) => {
-            bulk.notes
-                .push(format!("no resolution estimate: the coarse companion solve failed: {e}"));
+            bulk.notes.push(format!(
+                "no resolution estimate: the coarse companion solve failed: {e}"
+            ));
             return Ok(());
         }
     };
-    let k_coarse = solved
-        .field
-        .as_ref()
-        .and_then(|f| {
-            window_permeability(
-                f,
-                region.shifted(solved.layer_offset),
-                slab_layers(&region, &coarse),
-            )
-        });
+    let k_coarse = solved.field.as_ref().and_then(|f| {
+        window_permeability(
+            f,
+            region.shifted(solved.layer_offset),
+            slab_layers(&region, &coarse),
+        )
+    });
     bulk.coarse_voxel_size_m = Some(coarse.voxel_size_m);
     bulk.permeability_coarse_m2 = k_coarse;
     let Some(kc) = k_coarse.filter(|v| *v > 0.0) else {
