@@ -95,8 +95,8 @@ fn collect_writes_the_pinned_table_and_figures() {
         serde_json::from_slice(&std::fs::read(run.join("dem/packing-10.json")).unwrap()).unwrap();
     let inc: f64 = rows[1][col("inclination_deg_mean")].parse().unwrap();
     assert_eq!(inc, p10.mean_inclination_deg().unwrap());
-    // ε/τ extra column = porosity / τ.
-    let eps: f64 = rows[1][col("porosity")].parse().unwrap();
+    // ε/τ extra column = porosity / τ, both of the bulk region (the pinned τ is the bulk one).
+    let eps: f64 = t10.bulk.as_ref().unwrap().porosity;
     let tau: f64 = rows[1][col("tortuosity_streamline_xx")].parse().unwrap();
     let eff: f64 = rows[1][col("effective_transport_streamline_xx")]
         .parse()

@@ -157,6 +157,8 @@ pub fn window_connected_porosity(
 /// along z the flux is the total one (every plane carries it: `total_flux`, in units of one
 /// cell face) and the gradient that of the intrinsic average concentration of `pore` cells
 /// between end slabs `slab_layers` thick, as for the permeability.
+// The solved field, its grid and the window are separate inputs of one formula.
+#[allow(clippy::too_many_arguments)]
 pub fn window_diffusive_factor(
     shape: [usize; 3],
     pore: &[bool],
