@@ -15,6 +15,7 @@
 //! - [`io`]: file formats (images, dumps, OpenFOAM fields, VTK).
 //! - [`report`]: results tables, plots, cross-validation, archives.
 //! - [`study`]: study directories (cases × realisations): prepare, executors, status, aggregate.
+//! - [`figure`]: the house style of every figure and its PNG/SVG renderer (panels, error bars).
 //! - [`cli`]: command-line definitions (the binary in `main.rs` only parses and dispatches).
 //! - [`huge_pages`]: the binary's global allocator (transparent huge pages for large blocks).
 //!
@@ -27,6 +28,7 @@ pub mod cli;
 pub mod dem;
 pub mod engine;
 pub mod error;
+pub mod figure;
 pub mod flow;
 pub mod huge_pages;
 pub mod io;

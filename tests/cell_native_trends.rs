@@ -63,7 +63,7 @@ fn cell_native_calendering_lowers_capacity_at_3c() {
         results,
     }];
     let files = calsim::cell::draw_cell_figures(&runs, &tmp.path().join("plots")).unwrap();
-    assert_eq!(files.len(), 10);
+    assert_eq!(files.len(), 12);
     for f in &files {
         assert!(
             std::fs::metadata(f).unwrap().len() > 1000,

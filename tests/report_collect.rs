@@ -130,11 +130,14 @@ fn collect_writes_the_pinned_table_and_figures() {
     assert_eq!(j["runs"][0]["solves"].as_array().unwrap().len(), 10);
     assert_eq!(j["calsim_version"], calsim::VERSION);
 
-    // Figures: five, each PNG and SVG.
+    // Figures: each PNG (at least 1800 px wide: 300 dpi at 6 in) and SVG.
     let stems = [
         "porosity",
         "tortuosity_streamline",
+        "tortuosity_factor",
         "permeability",
+        "tortuosity_vs_porosity",
+        "permeability_vs_porosity",
         "inclination",
         "top_pressure",
     ];
@@ -146,11 +149,18 @@ fn collect_writes_the_pinned_table_and_figures() {
     }
     for s in stems {
         let png = info.out_dir.join(format!("{s}.png"));
-        assert_eq!(png_size(&png), (900, 600));
-        check_svg(&info.out_dir.join(format!("{s}.svg")));
+        let (w, h) = png_size(&png);
+        assert!(w >= 1800 && h >= 1200, "{s}: {w} x {h}");
+        let svg = check_svg(&info.out_dir.join(format!("{s}.svg")));
+        assert!(!svg.contains(" um"), "{s}: µm, not um");
     }
+    // The directions are in one frame with a legend; powers of ten as superscripts.
     let svg = check_svg(&info.out_dir.join("permeability.svg"));
-    assert!(svg.contains("K_xx") && svg.contains("K_zz"));
+    assert!(svg.contains("along x") && svg.contains("along y"), "{svg}");
+    assert!(svg.contains("10⁻¹"), "log ticks print as powers of ten");
+    // One series: no legend.
+    let svg = check_svg(&info.out_dir.join("top_pressure.svg"));
+    assert!(!svg.contains("\ntop plate\n"));
 
     // Cell results: the cell module's table and figures, and the cell_* columns.
     assert_eq!(info.cell_csv, [info.out_dir.join("cell.csv")]);
@@ -183,6 +193,12 @@ fn several_runs_overlay_in_one_set_of_figures() {
     assert!(csv.contains("\nsecond,"));
     let svg = std::fs::read_to_string(out.join("porosity.svg")).unwrap();
     assert!(svg.contains("rundir-small") && svg.contains("second"));
+    // Per-direction figures of several runs: one panel per direction.
+    let svg = std::fs::read_to_string(out.join("permeability.svg")).unwrap();
+    assert!(
+        svg.contains("\nalong x\n") && svg.contains("\nalong y\n"),
+        "{svg}"
+    );
     assert!(info.missing.iter().any(|m| m.starts_with("second: ")));
     // VTK per run.
     assert!(out.join("vtk/rundir-small/rundir-small.pvd").is_file());

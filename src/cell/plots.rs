@@ -1,19 +1,21 @@
-//! The cell-model figures (seed Figs. 16–17), PNG and SVG, plotters with the
-//! bundled DejaVu Sans font:
+//! The cell-model figures (seed Figs. 16–17), drawn in the house style of
+//! [`crate::figure`] (PNG 1800 px wide and SVG):
 //!
-//! - `cell_discharge`: terminal voltage vs discharged capacity, one line per degree (Fig. 16c);
+//! - `cell_discharge`: terminal voltage vs discharged capacity, one line per degree;
+//! - `cell_discharge_dod`: terminal voltage vs depth of discharge, one line per degree (Fig. 16c);
 //! - `cell_surface_temperature_history`: pouch surface temperature vs time per degree (Fig. 16a);
 //! - `cell_temperature_history`: mean cell temperature vs time per degree (Fig. 16b);
 //! - `cell_dod`: depth of discharge at cut-off vs degree (Fig. 17b);
 //! - `cell_temperature`: maximum mean and surface temperature vs degree (Fig. 17a).
 //!
-//! Several runs (e.g. particle sizes) overlay: one colour per run, the legend names it.
+//! Several runs (e.g. particle sizes): the curves get one panel per run (the degrees
+//! keep their colours across panels); the per-degree figures overlay the runs in one
+//! frame, one colour per run.
 
+use crate::figure::{self, Axis, Figure, Panel, Series};
 use crate::model::CellResult;
-use crate::{Error, Result};
-use plotters::prelude::*;
+use crate::Result;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 /// One labelled set of results (one case / particle size), one result per degree.
 #[derive(Debug, Clone)]
@@ -22,246 +24,157 @@ pub struct CellRun {
     pub results: Vec<CellResult>,
 }
 
-/// One line of a figure.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CellSeries {
-    pub label: String,
-    pub points: Vec<(f64, f64)>,
-    pub markers: bool,
+/// Legend entry of a degree's curve.
+fn degree_label(d: f64) -> String {
+    format!("{d} %")
 }
 
-/// A figure's data.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CellFigure {
-    pub stem: String,
-    pub title: String,
-    pub x_label: String,
-    pub y_label: String,
-    pub series: Vec<CellSeries>,
-}
-
-const FONT: &str = "sans-serif";
-static FONT_ONCE: Once = Once::new();
-
-fn register_fonts() {
-    FONT_ONCE.call_once(|| {
-        // Fails only on unparsable bytes; the bundled font parses.
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-    });
-}
-
-/// The four figures' data for `runs`.
-pub fn cell_figures(runs: &[CellRun]) -> Vec<CellFigure> {
-    let multi = runs.len() > 1;
-    let label = |run: &CellRun, what: String| {
-        if multi {
-            format!("{} {what}", run.label)
-        } else {
-            what
-        }
-    };
-    let mut discharge = Vec::new();
-    let mut history = Vec::new();
-    let mut surface = Vec::new();
-    let mut dod = Vec::new();
-    let mut temp = Vec::new();
-    for run in runs {
-        for r in &run.results {
-            let deg = format!("{} %", r.degree_pct);
-            discharge.push(CellSeries {
-                label: label(run, deg.clone()),
-                points: r
-                    .discharged_ah
-                    .iter()
-                    .copied()
-                    .zip(r.voltage_v.iter().copied())
-                    .collect(),
-                markers: false,
-            });
-            if r.surface_temperature_c.len() == r.time_s.len() {
-                surface.push(CellSeries {
-                    label: label(run, deg.clone()),
-                    points: r
-                        .time_s
-                        .iter()
-                        .copied()
-                        .zip(r.surface_temperature_c.iter().copied())
-                        .collect(),
-                    markers: false,
-                });
+/// A curve figure: one line per degree, one panel per run when there are several.
+fn curves(
+    stem: &str,
+    runs: &[CellRun],
+    x: Axis,
+    y: Axis,
+    f: &dyn Fn(&CellResult) -> Vec<(f64, f64)>,
+) -> Figure {
+    let panels = runs
+        .iter()
+        .map(|run| {
+            let title = if runs.len() > 1 {
+                run.label.clone()
+            } else {
+                String::new()
+            };
+            let mut p = Panel::new(title, x.clone(), y.clone());
+            for r in &run.results {
+                p.series
+                    .push(Series::line(degree_label(r.degree_pct), f(r)));
             }
-            history.push(CellSeries {
-                label: label(run, deg),
-                points: r
-                    .time_s
-                    .iter()
-                    .copied()
-                    .zip(r.temperature_c.iter().copied())
-                    .collect(),
-                markers: false,
-            });
-        }
-        let engine = run
-            .results
-            .first()
-            .map(|r| r.engine.clone())
-            .unwrap_or_default();
-        dod.push(CellSeries {
-            label: label(run, engine.clone()),
-            points: run
-                .results
-                .iter()
-                .map(|r| (r.degree_pct, 100.0 * r.dod))
-                .collect(),
-            markers: true,
-        });
-        temp.push(CellSeries {
-            label: label(run, format!("{engine} mean")),
-            points: run
-                .results
-                .iter()
-                .map(|r| (r.degree_pct, r.t_mean_max_c))
-                .collect(),
-            markers: true,
-        });
-        let faces: Vec<(f64, f64)> = run
-            .results
-            .iter()
-            .filter_map(|r| r.t_surface_max_c.map(|t| (r.degree_pct, t)))
-            .collect();
-        if !faces.is_empty() {
-            temp.push(CellSeries {
-                label: label(run, format!("{engine} surface")),
-                points: faces,
-                markers: true,
-            });
-        }
+            p
+        })
+        .collect();
+    Figure {
+        stem: stem.into(),
+        panels,
+        columns: 0,
+        share_y: true,
     }
-    let deg = "calendering degree (%)".to_string();
-    vec![
-        CellFigure {
-            stem: "cell_discharge".into(),
-            title: "Discharge curves".into(),
-            x_label: "discharged capacity (A h)".into(),
-            y_label: "terminal voltage (V)".into(),
-            series: discharge,
-        },
-        CellFigure {
-            stem: "cell_surface_temperature_history".into(),
-            title: "Cell surface temperature during discharge".into(),
-            x_label: "time (s)".into(),
-            y_label: "temperature (°C)".into(),
-            series: surface,
-        },
-        CellFigure {
-            stem: "cell_temperature_history".into(),
-            title: "Mean cell temperature during discharge".into(),
-            x_label: "time (s)".into(),
-            y_label: "temperature (°C)".into(),
-            series: history,
-        },
-        CellFigure {
-            stem: "cell_dod".into(),
-            title: "Depth of discharge at cut-off".into(),
-            x_label: deg.clone(),
-            y_label: "DoD (%)".into(),
-            series: dod,
-        },
-        CellFigure {
-            stem: "cell_temperature".into(),
-            title: "Maximum cell temperature (mean and surface)".into(),
-            x_label: deg,
-            y_label: "temperature (°C)".into(),
-            series: temp,
-        },
-    ]
+    .prune()
 }
 
-fn range(vals: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
-    let (lo, hi) = vals
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if lo > hi {
-        return None;
+/// A per-degree figure: one frame, one series per run.
+fn per_degree(stem: &str, runs: &[CellRun], y: Axis, f: &dyn Fn(&CellResult) -> f64) -> Figure {
+    let mut p = Panel::new("", Axis::linear("calendering degree (%)"), y);
+    for run in runs {
+        let label = if runs.len() > 1 {
+            run.label.clone()
+        } else {
+            run.results
+                .first()
+                .map(|r| format!("{} {}", r.engine, r.model))
+                .unwrap_or_default()
+        };
+        p.series.push(Series::markers(
+            label,
+            run.results.iter().map(|r| (r.degree_pct, f(r))),
+        ));
     }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        0.5f64.max(0.05 * hi.abs())
-    };
-    Some((lo - pad, hi + pad))
+    Figure::single(stem, p).prune()
 }
 
-fn draw_on<DB: DrawingBackend>(
-    area: DrawingArea<DB, plotters::coord::Shift>,
-    f: &CellFigure,
-) -> std::result::Result<(), String> {
-    let pts = || f.series.iter().flat_map(|s| s.points.iter());
-    let (Some(xr), Some(yr)) = (range(pts().map(|p| p.0)), range(pts().map(|p| p.1))) else {
-        return Ok(());
-    };
-    area.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&area)
-        .caption(&f.title, (FONT, 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(&f.x_label)
-        .y_desc(&f.y_label)
-        .label_style((FONT, 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for (k, s) in f.series.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
-        let style = ShapeStyle::from(color).stroke_width(2);
-        chart
-            .draw_series(LineSeries::new(s.points.iter().copied(), style))
-            .map_err(|e| e.to_string())?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
-        if s.markers {
-            chart
-                .draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))
-                .map_err(|e| e.to_string())?;
-        }
+/// Maximum mean and (two-node pouch) surface temperature vs degree: one series of each
+/// per run.
+fn cell_temperature(runs: &[CellRun]) -> Figure {
+    let mut p = Panel::new(
+        "",
+        Axis::linear("calendering degree (%)"),
+        Axis::linear("maximum cell temperature (°C)"),
+    );
+    for run in runs {
+        let name = if runs.len() > 1 {
+            format!("{} ", run.label)
+        } else {
+            String::new()
+        };
+        p.series.push(Series::markers(
+            format!("{name}mean"),
+            run.results.iter().map(|r| (r.degree_pct, r.t_mean_max_c)),
+        ));
+        p.series.push(Series::markers(
+            format!("{name}surface"),
+            run.results
+                .iter()
+                .filter_map(|r| r.t_surface_max_c.map(|t| (r.degree_pct, t))),
+        ));
     }
-    chart
-        .configure_series_labels()
-        .label_font((FONT, 13))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
-    area.present().map_err(|e| e.to_string())
+    Figure::single("cell_temperature", p).prune()
+}
+
+/// The figures' data for `runs` (figures without data are left out).
+pub fn cell_figures(runs: &[CellRun]) -> Vec<Figure> {
+    let volt = || Axis::linear("terminal voltage (V)");
+    let zip = |a: &[f64], b: &[f64], k: f64| -> Vec<(f64, f64)> {
+        a.iter().zip(b).map(|(x, y)| (k * x, *y)).collect()
+    };
+    let figs = vec![
+        curves(
+            "cell_discharge",
+            runs,
+            Axis::linear("discharged capacity (A h)"),
+            volt(),
+            &|r| zip(&r.discharged_ah, &r.voltage_v, 1.0),
+        ),
+        curves(
+            "cell_discharge_dod",
+            runs,
+            Axis::linear("depth of discharge (%)"),
+            volt(),
+            &|r| {
+                let k = if r.nominal_capacity_ah > 0.0 {
+                    100.0 / r.nominal_capacity_ah
+                } else {
+                    f64::NAN
+                };
+                zip(&r.discharged_ah, &r.voltage_v, k)
+            },
+        ),
+        curves(
+            "cell_surface_temperature_history",
+            runs,
+            Axis::linear("time (s)"),
+            Axis::linear("cell surface temperature (°C)"),
+            &|r| {
+                if r.surface_temperature_c.len() == r.time_s.len() {
+                    zip(&r.time_s, &r.surface_temperature_c, 1.0)
+                } else {
+                    Vec::new()
+                }
+            },
+        ),
+        curves(
+            "cell_temperature_history",
+            runs,
+            Axis::linear("time (s)"),
+            Axis::linear("mean cell temperature (°C)"),
+            &|r| zip(&r.time_s, &r.temperature_c, 1.0),
+        ),
+        per_degree(
+            "cell_dod",
+            runs,
+            Axis::linear("depth of discharge at cut-off (%)"),
+            &|r| 100.0 * r.dod,
+        ),
+        cell_temperature(runs),
+    ];
+    figs.into_iter().filter(Figure::has_data).collect()
 }
 
 /// Draw the figures of [`cell_figures`] into `dir` as `<stem>.png` and `<stem>.svg`;
 /// returns the files written (figures without data are skipped).
 pub fn draw_cell_figures(runs: &[CellRun], dir: &Path) -> Result<Vec<PathBuf>> {
-    register_fonts();
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let mut out = Vec::new();
     for f in cell_figures(runs) {
-        if f.series.iter().all(|s| s.points.is_empty()) {
-            continue;
-        }
-        let png = dir.join(format!("{}.png", f.stem));
-        let svg = dir.join(format!("{}.svg", f.stem));
-        let fail = |p: &Path, e: String| {
-            Error::stage("collect", format!("cannot draw {}: {e}", p.display()))
-        };
-        draw_on(BitMapBackend::new(&png, (900, 600)).into_drawing_area(), &f)
-            .map_err(|e| fail(&png, e))?;
-        draw_on(SVGBackend::new(&svg, (900, 600)).into_drawing_area(), &f)
-            .map_err(|e| fail(&svg, e))?;
-        out.push(png);
-        out.push(svg);
+        out.extend(figure::draw(&f, dir)?);
     }
     Ok(out)
 }

@@ -4,7 +4,6 @@
 
 use super::{CellEngineArg, Command, DemEngineArg, FlowEngineArg, StageArg};
 use crate::case::{presets, DemEngine, FlowEngine};
-use crate::engine::tools;
 use crate::workflow::engines::CellEngine;
 use crate::workflow::prepare::prepare;
 use crate::workflow::run::{run, RunOptions};
@@ -182,19 +181,17 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             Ok(0)
         }
         Command::Doctor => {
-            let rows = [
-                ("liggghts", tools::liggghts()),
-                ("openfoam (WM_PROJECT_DIR)", tools::openfoam_dir()),
-                ("pybamm python", tools::pybamm_python()),
-                ("mpirun", tools::which("mpirun")),
-            ];
-            for (name, path) in rows {
-                match path {
-                    Some(p) => w(out, format!("{name:<28} found    {}\n", p.display()))?,
-                    None => w(
+            for t in crate::engine::tool_versions::installed_tools() {
+                let name = t.name;
+                match (&t.path, &t.version) {
+                    (Some(p), Some(v)) => {
+                        w(out, format!("{name:<28} found    {v}  ({})\n", p.display()))?
+                    }
+                    (Some(p), None) => w(
                         out,
-                        format!("{name:<28} missing  ({})\n", tools::INSTALL_HINT),
+                        format!("{name:<28} found    version unknown  ({})\n", p.display()),
                     )?,
+                    (None, _) => w(out, format!("{name:<28} missing  ({})\n", t.hint))?,
                 }
             }
             Ok(0)

@@ -109,6 +109,8 @@ fn finish(
             timestep_s: sys.dt,
             plate_speed_m_s: params.effective_plate_speed_m_s(),
             density_scale: params.density_scale,
+            gravity_m_s2: params.gravity_m_s2,
+            settle_gravity_scale: params.settle_gravity_scale,
             contact_flavour: flavour(params),
             bonds_formed,
             bonds_broken: cal.bonds_broken,

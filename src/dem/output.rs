@@ -30,6 +30,13 @@ pub struct DemInfo {
     /// Plate speed used (after speed scaling), m/s.
     pub plate_speed_m_s: f64,
     pub density_scale: f64,
+    /// Gravity while calendering, m/s² (the case's `dem.gravity_m_s2`).
+    #[serde(default)]
+    pub gravity_m_s2: f64,
+    /// Settling gravity over calendering gravity (settling is accelerated; 0 in records
+    /// written before this field existed).
+    #[serde(default)]
+    pub settle_gravity_scale: f64,
     /// Contact flavour: "seed" or "liggghts_compat".
     pub contact_flavour: String,
     pub bonds_formed: u64,

@@ -1,6 +1,7 @@
 //! External solvers and what they share.
 //!
 //! - [`tools`]: finding LIGGGHTS, OpenFOAM and PyBaMM; the skip-or-fail rule for tests.
+//! - [`tool_versions`]: what `calsim doctor` reports (each tool's path and version).
 //! - [`runner`]: running an external command with a log, a timeout and process-group kill.
 //! - [`liggghts`]: the LIGGGHTS DEM engine (decks, runs, dump parsing).
 //! - [`openfoam`]: the OpenFOAM flow engine (voxel polyMesh, simpleFoam, fields).
@@ -10,4 +11,5 @@ pub mod liggghts;
 pub mod openfoam;
 pub mod pybamm;
 pub mod runner;
+pub mod tool_versions;
 pub mod tools;

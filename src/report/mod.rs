@@ -3,6 +3,7 @@
 //!
 //! - [`rundir`]: reading a (partly) finished run directory ([`rundir::RunData`]).
 //! - [`results`]: [`results::ResultRow`], `results.csv` (pinned columns), `results.json`, `summary.md`.
+//! - [`methods`]: the methods block and every stage's warnings and notes ([`methods::methods`]).
 //! - [`plots`]: the seed's figures (porosity, τ, K, inclination vs degree; plate pressure vs strain).
 //! - [`profile`]: the planar porosity profile along z (`porosity_profile.csv` and its figure).
 //! - [`collect`](mod@collect): [`collect()`] — all of the above plus VTK (`crate::io::vtk`) for ParaView.
@@ -16,6 +17,7 @@
 pub mod archive;
 pub mod collect;
 pub mod crossval;
+pub mod methods;
 pub mod plots;
 pub mod profile;
 pub mod reproduce;

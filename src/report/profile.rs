@@ -4,8 +4,8 @@
 //! One CSV row per case, degree and voxel layer: the layer's mid-height above the bottom
 //! plate, its pore fraction, and whether it belongs to the bulk region (`pore.json`).
 
-use super::plots::{Figure, Series};
 use super::rundir::RunData;
+use crate::figure::{Axis, Figure, Panel, Series};
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -55,25 +55,21 @@ pub fn profile_figure(runs: &[RunData]) -> Option<Figure> {
             } else {
                 format!("{} %", d.degree_pct)
             };
-            let points = ps
+            let points: Vec<(f64, f64)> = ps
                 .porosity_profile
                 .iter()
                 .enumerate()
                 .map(|(k, eps)| ((k as f64 + 0.5) * ps.voxel_size_m * 1e6, *eps))
                 .collect();
-            series.push(Series {
-                label,
-                points,
-                markers: false,
-            });
+            series.push(Series::line(label, points));
         }
     }
-    (!series.is_empty()).then(|| Figure {
-        stem: "porosity_profile".into(),
-        title: "Planar porosity along z (bulk region: one diameter off each plate)".into(),
-        x_label: "height above the bottom plate (µm)".into(),
-        y_label: "planar porosity (–)".into(),
-        log_y: false,
-        series,
-    })
+    let mut panel = Panel::new(
+        "",
+        Axis::linear("height above the bottom plate (µm)"),
+        Axis::linear("planar porosity (–)"),
+    );
+    panel.series = series;
+    let fig = Figure::single("porosity_profile", panel).prune();
+    fig.has_data().then_some(fig)
 }

@@ -488,6 +488,9 @@ pub struct RunProvenance {
     /// `dem/dem.json` as the engine wrote it.
     pub dem: Option<serde_json::Value>,
     pub missing: Vec<String>,
+    /// How the numbers were made, and every stage's warnings and notes.
+    #[serde(default)]
+    pub methods: super::methods::Methods,
 }
 
 /// One engine use, from a manifest.
@@ -566,6 +569,7 @@ pub fn provenance(run: &RunData) -> RunProvenance {
         solves,
         dem: run.dem_info.clone(),
         missing: run.missing.clone(),
+        methods: super::methods::methods(run),
     }
 }
 
@@ -598,16 +602,6 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
         if let Some(h) = &run.case_hash {
             let _ = writeln!(s, "- case hash (blake3 of case.resolved.toml): `{h}`");
         }
-        let mut engines: Vec<String> = prov
-            .engines
-            .iter()
-            .map(|e| format!("{} = {} {}", e.stage, e.engine, e.engine_version))
-            .collect();
-        engines.sort();
-        engines.dedup();
-        if !engines.is_empty() {
-            let _ = writeln!(s, "- engines: {}", engines.join("; "));
-        }
         for (stage, w) in &prov.stage_wall_s {
             let _ = writeln!(s, "- {stage} wall time: {w:.1} s");
         }
@@ -622,6 +616,18 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
                 s,
                 "- **flow solves that did not converge**: {}",
                 unconverged.join(", ")
+            );
+        }
+        let warnings = prov
+            .methods
+            .notes
+            .iter()
+            .filter(|n| n.severity == super::methods::Severity::Warning)
+            .count();
+        if warnings > 0 {
+            let _ = writeln!(
+                s,
+                "- **{warnings} warning(s)**: see Warnings and notes below"
             );
         }
         if run.missing.is_empty() {
@@ -729,6 +735,7 @@ pub fn summary_markdown(runs: &[RunData], rows: &[ResultRow], plots: &[String]) 
             );
         }
         let _ = writeln!(s);
+        s.push_str(&super::methods::markdown(&prov.methods));
     }
     let _ = writeln!(
         s,

@@ -12,7 +12,7 @@
 //! Input: the summary rows of the study (`crate::study::aggregate`), by property name, so
 //! the figures follow the columns of `results.csv`.
 
-use super::plots::{register_fonts, FONT};
+use crate::figure::{register_fonts, FONT};
 use crate::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;

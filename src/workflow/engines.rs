@@ -85,7 +85,7 @@ pub fn run_dem(
                 &run_dir.logs(),
                 progress,
             )?;
-            Ok(liggghts_dem_output(out))
+            Ok(liggghts_dem_output(out, &params))
         }
     }
 }
@@ -113,7 +113,7 @@ pub fn calender_dem_from(
             let out = crate::engine::liggghts::calender_from(
                 &params, settled, work_dir, log_dir, progress,
             )?;
-            Ok(liggghts_dem_output(out))
+            Ok(liggghts_dem_output(out, &params))
         }
     }
 }
@@ -142,7 +142,12 @@ fn native_dem_output(out: crate::dem::DemOutput) -> DemStageOutput {
     }
 }
 
-fn liggghts_dem_output(out: crate::engine::liggghts::LiggghtsOutput) -> DemStageOutput {
+/// The LIGGGHTS stage output; `dem.json` records the deck's time step, plate speed and
+/// gravities beside the run's facts so the report states what ran.
+fn liggghts_dem_output(
+    out: crate::engine::liggghts::LiggghtsOutput,
+    params: &crate::engine::liggghts::LiggghtsParams,
+) -> DemStageOutput {
     DemStageOutput {
         pressure_history: out
             .pressure_history
@@ -157,6 +162,10 @@ fn liggghts_dem_output(out: crate::engine::liggghts::LiggghtsOutput) -> DemStage
             "clump_volume_errors": out.clump_volume_errors,
             "command": out.command,
             "notes": out.notes,
+            "timestep_s": params.timestep_s,
+            "plate_speed_m_s": params.plate_speed_m_s,
+            "gravity_m_s2": params.gravity_m_s2,
+            "settle_gravity_m_s2": params.settle_gravity_m_s2,
         }),
         engine_version: out.version.clone(),
         notes: out.notes.clone(),
