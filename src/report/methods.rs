@@ -330,8 +330,7 @@ fn dem_methods(run: &RunData, case: Option<&Case>, notes: &mut Notes) -> Option<
     }
     for n in strings(info, "notes") {
         if engine == "liggghts" && n.contains("no granular bond model") && d.bonds.is_none() {
-            d.bonds =
-                Some("none: approximated by EEPA adhesion (LIGGGHTS has no bond model)".into());
+            d.bonds = Some("none: LIGGGHTS has no granular bond model (see the notes)".into());
             notes.add(Severity::Warning, "dem", "", &n);
             continue;
         }
