@@ -1,4 +1,4 @@
-//! Native discrete-element engine (issue 4): EEPA contacts, binder bonds,
+//! Native discrete-element engine: EEPA contacts, binder bonds,
 //! multi-sphere clumps, plates, periodic x/y box.
 //!
 //! Entry points: [`run`] (insert, settle, form bonds, calender; one

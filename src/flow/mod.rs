@@ -1,4 +1,4 @@
-//! Native voxel Stokes and diffusion solvers (issue 6).
+//! Native voxel Stokes and diffusion solvers.
 //!
 //! - [`stokes`]: [`NativeStokes`], the MAC finite-volume creeping-flow solver behind the
 //!   [`crate::model::FlowSolver`] trait (name "native"): periodic (body force) and

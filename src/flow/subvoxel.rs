@@ -1,4 +1,4 @@
-//! Sub-voxel no-slip walls from the analytic particle surfaces (issue 6, item 3).
+//! Sub-voxel no-slip walls from the analytic particle surfaces.
 //!
 //! On the staircase MAC grid (see [`super::stokes`]) every no-slip wall sits on a voxel face,
 //! so a face-velocity node next to a closed neighbour sees the wall at a distance fixed by the

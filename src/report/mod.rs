@@ -1,4 +1,4 @@
-//! Results tables, plots, cross-validation and archives (issue 7): the
+//! Results tables, plots, cross-validation and archives: the
 //! user-facing end of `calsim prepare / run / collect`.
 //!
 //! - [`rundir`]: reading a (partly) finished run directory ([`rundir::RunData`]).
