@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Sensitivity of the 3C discharge capacity to cathode porosity and tortuosity
-factor, and its mesh error, for PyBaMM parameter sets (issue 8, item 3).
+factor, and its mesh error, for PyBaMM parameter sets (docs/cell.md).
 
 Run:  PYBAMM_DISABLE_TELEMETRY=true /opt/calsim-venv/bin/python scripts/cell-sensitivity.py [SET ...]
 

@@ -6,7 +6,7 @@
 # decision on the 30 % criteria. One bed at a time, LIGGGHTS serial, native on one thread,
 # at nice 5. Beds already run are reused from the cache directory.
 # Usage: scripts/dem-parity-ensemble.sh [K [CACHE_DIR [FIRST_SEED]]]
-#   e.g. scripts/dem-parity-ensemble.sh 8 /tmp/calsim-ensemble
+#   e.g. scripts/dem-parity-ensemble.sh 8 target/dem-parity-ensemble
 # FRESH=1 in the environment: LIGGGHTS drops its settling contact histories before
 # calendering, as the native engine starts fresh (give it its own CACHE_DIR).
 set -e

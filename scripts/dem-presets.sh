@@ -2,16 +2,16 @@
 # Calender every built-in preset (or the ones named) with the native DEM engine through the
 # CLI, as a user would, and print one table row per preset: bodies kept, steps, wall and CPU
 # time, porosity at 0 and 30 %, top-plate pressure at 30 %, bonds broken, the largest inertial
-# number. Checks issue 4's "calsim run RUNDIR --stop-after dem calenders every preset".
+# number. Checks that `calsim run RUNDIR --stop-after dem` calenders every preset.
 #
 # Usage: scripts/dem-presets.sh [PRESET...]      (default: every preset `calsim presets` lists)
 # Env:   CALSIM_BIN (default target/debug/calsim, built if missing), OUT (default
-#        /tmp/calsim-dem-presets; run directories are kept there), THREADS (rayon threads,
+#        target/calsim-dem-presets; run directories are kept there), THREADS (rayon threads,
 #        default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIN="${CALSIM_BIN:-target/debug/calsim}"
-OUT="${OUT:-/tmp/calsim-dem-presets}"
+OUT="${OUT:-$PWD/target/calsim-dem-presets}"
 THREADS="${THREADS:-2}"
 [ -x "$BIN" ] || cargo build --bin calsim
 mkdir -p "$OUT"

@@ -4,7 +4,7 @@
 # Usage: scripts/openfoam-parity.sh RUNDIR [REFINE] [DEGREES] [AXES]
 #   REFINE  comma list of voxel splits m (every voxel -> m^3 voxels, same geometry), default 1
 #   DEGREES default 0,10,20,30; AXES default x,y,z
-# e.g. calsim demo -o /tmp/d && scripts/openfoam-parity.sh /tmp/d/run 1,2 0 z
+# e.g. calsim demo -o D && scripts/openfoam-parity.sh D/run 1,2 0 z
 # m = 2 takes minutes per item on 2 cores (OpenFOAM with 2 MPI ranks).
 set -eu
 cd "$(dirname "$0")/.."

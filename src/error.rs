@@ -50,9 +50,9 @@ pub enum Error {
     #[error("stage {stage} failed: {message}")]
     Stage { stage: String, message: String },
 
-    /// A part of calsim that is not built yet.
-    #[error("{what} is not built yet ({issue})")]
-    NotBuilt { what: String, issue: String },
+    /// A part of calsim that is not built yet; `hint` says what to use instead.
+    #[error("{what} is not built yet; {hint}")]
+    NotBuilt { what: String, hint: String },
 
     /// Another calsim process holds the run directory.
     #[error("{}", .0)]

@@ -1,6 +1,6 @@
 //! Validation of the native SPMe + lumped thermal against PyBaMM's SPMe with the
 //! same parameters (Chen2020 coupled to the same inputs), mesh (20 cells per
-//! domain and per particle) and thermal model. Tolerances from issue 8:
+//! domain and per particle) and thermal model. Tolerances (docs/cell.md):
 //! terminal-voltage RMS difference < 10 mV over the discharge, capacity within
 //! 1 %, temperature rise within 5 %. Needs the venv.
 

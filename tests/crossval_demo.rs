@@ -1,4 +1,4 @@
-//! `calsim crossval` on the built-in demo with both engines (issue 7): the
+//! `calsim crossval` on the built-in demo with both engines: the
 //! native run, then LIGGGHTS on the same settled bed and OpenFOAM on the same
 //! pore voxels, each comparison against its documented tolerance
 //! (`report::crossval` module doc). Needs LIGGGHTS and OpenFOAM: skips with a

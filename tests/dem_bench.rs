@@ -1,4 +1,4 @@
-//! Native vs LIGGGHTS throughput on the same decks (issue 4, item 7): ignored by
+//! Native vs LIGGGHTS throughput on the same decks (docs/performance.md): ignored by
 //! default (about two minutes of CPU), run by `scripts/bench-dem.sh`, which pins the
 //! native engine to one thread (`RAYON_NUM_THREADS=1`; LIGGGHTS runs serial), so the
 //! printed sphere-steps per second are per core.

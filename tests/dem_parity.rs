@@ -1,4 +1,4 @@
-//! Parity of the native contact units with LIGGGHTS 3.8 (issue 4, item 6a).
+//! Parity of the native contact units with LIGGGHTS 3.8 (docs/dem.md, parity 6a).
 //!
 //! Two 10 µm NMC spheres, sphere 2 driven into sphere 1 at 0.01 m/s and pulled back
 //! (the LIGGGHTS engine's golden deck, `deck::write_golden`). For every dumped frame

@@ -98,7 +98,7 @@ fn layered_media_match_series_and_parallel_values() {
     }
 }
 
-/// TauFactor 1.2.1 gives τ = 1.1246 on the SC array c = 0.216, N = 48 (shared/notes/peers.md,
+/// TauFactor 1.2.1 gives τ = 1.1246 on the SC array c = 0.216, N = 48 (peer-tool measurement,
 /// same end convention). Both side-wall conventions agree on this mirror-symmetric cell.
 #[test]
 fn sc_array_matches_taufactor_and_is_direction_independent() {

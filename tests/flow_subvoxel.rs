@@ -375,7 +375,7 @@ fn packing_direction(
 }
 
 /// The demo packing study of docs/validation.md: `CALSIM_SV_DEMO=<run dir of calsim demo>`
-/// (e.g. `calsim demo -o /tmp/sv-demo` → `/tmp/sv-demo/run`), `CALSIM_SV_DEGREES=0,30`,
+/// (e.g. `calsim demo -o D` → `D/run`), `CALSIM_SV_DEGREES=0,30`,
 /// `CALSIM_SV_SIZES=1,0.5` (µm; the last is the reference), `CALSIM_SV_MIN=0.1`,
 /// `CALSIM_SV_AXES=x,y,z`; `CALSIM_SV_CLOSE=1` closes the faces covered by a particle,
 /// `CALSIM_SV_FINE_SUBVOXEL=1` also solves the finest size with sub-voxel walls.

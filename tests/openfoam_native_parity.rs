@@ -63,7 +63,7 @@ fn openfoam_and_native_agree_on_a_sphere_array() {
     );
     assert_eq!(o.solver, "openfoam");
     assert_eq!(m.solver, "native");
-    // Measured: 1.5 % apart at N = 24 (issue 6 target: 2 %).
+    // Tolerance 2 % (the measured gap is in docs/validation-openfoam.md).
     assert!((o.permeability_m2 / m.permeability_m2 - 1.0).abs() < 0.02);
     let (ts_o, ts_m) = (
         o.tortuosity_streamline.unwrap(),
@@ -84,7 +84,7 @@ fn openfoam_and_native_agree_on_a_sphere_array() {
         n_z.tortuosity_streamline,
         o_z.tortuosity_streamline
     );
-    // Measured: +1.83 % (issue 6 target: 2 %).
+    // Tolerance 2 % (the measured gap is in docs/validation-openfoam.md).
     assert!(gap(&n_z, &o_z).abs() < 0.02);
     let (a, b) = (
         n_z.tortuosity_streamline.unwrap(),

@@ -2,8 +2,8 @@
 //!
 //! Reference: dimensionless drag K = 7.442 at solid fraction c = 0.216 and 42.1 at
 //! c = 0.5236; permeability k = 2a²/(9cK) with the superficial velocity.
-//! Tolerance 3 % at N = 32 voxels per cell side (the target; measured
-//! −2.1 % and −2.9 % with a hand-written case of the same settings).
+//! Tolerance 3 % at N = 32 voxels per cell side (the measured errors, and those
+//! of a hand-written case of the same settings, are in docs/validation-openfoam.md).
 
 use calsim::engine::openfoam::OpenFoamSolver;
 use calsim::engine::tools;

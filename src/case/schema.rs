@@ -3,8 +3,8 @@
 //! Every struct denies unknown keys; every field has a default except the few
 //! a case must state (`schema`, `name`, `[particles] shape/diameter_um/count`).
 //! Lengths in µm where the field name ends in `_um`; everything else SI.
-//! Defaults cite their source: "seed" is the paper in `shared/seed/`
-//! (Table 1, sections 2.2–2.5).
+//! Defaults cite their source: "seed" is the paper the physics follows
+//! (Sandooghdar et al., README.md; Table 1, sections 2.2–2.5).
 
 use crate::model::Axis;
 use serde::{Deserialize, Serialize};

@@ -13,8 +13,8 @@
 //! | porosity ε (eq. 20) | 0.01 absolute | Two DEM engines do not give the same packing particle for particle (LIGGGHTS approximates the binder by EEPA adhesion); the bed is the same *statistically*. The seed reports ε to two decimals (Fig. 10) and its 0 → 30 % change is ≈ 0.1, so 0.01 is a tenth of the effect studied. |
 //! | top-plate pressure | 10 % relative | The seed's own calibration against nanoindentation (Fig. 2) agrees to about this; the plate force of a small bed fluctuates by several % between snapshots. |
 //! | mean inclination (Fig. 15) | 2° absolute | The seed's inclination changes by ≈ 5–10° over the calendering range; 2° resolves that trend while allowing the packing-to-packing scatter of a bed of a few hundred ellipsoids. |
-//! | permeability K_ii (eq. 22) | 2 % relative | On the *same* voxels: OpenFOAM simpleFoam on voxel meshes is within 0.4–2.9 % of Zick & Homsy (1982) at 32–64 voxels per cell (`notes/peers.md`); a face-centred (MAC) voxel Stokes solver discretises the same geometry the same way, so both should agree to that level. |
-//! | streamline tortuosity τ_ii (eq. 21) | 1 % relative | The same tracer runs on both fields; a path length is far less sensitive than the flux to a ≈ 2 % velocity difference, and tortuosity conventions between tools already differ by 0.5–1 % (`notes/peers.md`). |
+//! | permeability K_ii (eq. 22) | 2 % relative | On the *same* voxels: OpenFOAM simpleFoam on voxel meshes is within 0.4–2.9 % of Zick & Homsy (1982) at 32–64 voxels per cell (peer-tool measurements, docs/validation-openfoam.md); a face-centred (MAC) voxel Stokes solver discretises the same geometry the same way, so both should agree to that level. |
+//! | streamline tortuosity τ_ii (eq. 21) | 1 % relative | The same tracer runs on both fields; a path length is far less sensitive than the flux to a ≈ 2 % velocity difference, and tortuosity conventions between tools already differ by 0.5–1 % (TauFactor, PuMA and PoreSpy on the same images). |
 //!
 //! A row can also be *not judged* (`n/a`): when the native engine, re-run on the
 //! same input with a perturbation that should not matter (the DEM time step one

@@ -410,7 +410,7 @@ pub fn write_calender_from(p: &LiggghtsParams, settled: &Packing, dir: &Path) ->
     if !settled.bodies.is_empty() {
         return Err(Error::NotBuilt {
             what: "calendering a given packing of multi-sphere bodies with LIGGGHTS (read_data cannot create fix multisphere bodies)".into(),
-            issue: "issue 3".into(),
+            hint: "calender multi-sphere packings with the native engine (--dem native)".into(),
         });
     }
     let t = write_common(p, dir, CALENDER_FROM_DECK)?;
