@@ -10,6 +10,8 @@ use std::process::ExitCode;
 static ALLOCATOR: calsim::huge_pages::HugePageAllocator = calsim::huge_pages::HugePageAllocator;
 
 fn main() -> ExitCode {
+    // Ctrl-C and SIGTERM stop the whole run and any solver's process group.
+    calsim::engine::interrupt::install();
     let cli = calsim::cli::Cli::parse();
     let mut out = std::io::stdout().lock();
     let mut err = std::io::stderr();

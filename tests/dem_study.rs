@@ -62,7 +62,7 @@ fn report(p: DemParams, voxel_m: Option<f64>) {
             .sum();
         let vbox = pk.box_m[0] * pk.box_m[1] * pk.bed_height_m();
         let pore = voxel_m.map_or(String::new(), |v| {
-            let (s, _) = calsim::pore::summarise(pk, v);
+            let (s, _) = calsim::pore::summarise(pk, v).unwrap();
             format!(
                 " voxel_porosity {:.5} geometric_porosity {:.5} voxel_um {}",
                 s.porosity_voxel,

@@ -154,7 +154,7 @@ fn plate_channel(w: usize, top_z: f64) -> (VoxelGrid, calsim::model::Packing) {
         top_z * h,
         vec![],
     );
-    let bed = calsim::pore::voxelise(&packing, h);
+    let bed = calsim::pore::voxelise(&packing, h).unwrap();
     assert_eq!(bed.shape, [4, 4, w]);
     (calsim::pore::plates::with_plate_walls(&bed).grid, packing)
 }
@@ -334,7 +334,7 @@ fn packing_direction(
     subvoxel: bool,
     min_theta: f64,
 ) -> (f64, usize, f64, String) {
-    let bed = calsim::pore::voxelise(packing, voxel_m);
+    let bed = calsim::pore::voxelise(packing, voxel_m).unwrap();
     let (grid, area) = if axis == Axis::Z {
         (bed, 1.0)
     } else {

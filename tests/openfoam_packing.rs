@@ -34,7 +34,7 @@ fn packing_in_three_directions() {
     if tools::require_or_skip("openfoam", "packing_in_three_directions").is_none() {
         return;
     }
-    let (summary, grid) = summarise(&packing(), 1e-6);
+    let (summary, grid) = summarise(&packing(), 1e-6).unwrap();
     assert_eq!(grid.shape, [24, 24, 20]);
     let d = tempfile::tempdir().unwrap();
     let opts = TransportOptions {

@@ -100,7 +100,7 @@ fn clump_volume_is_counted_once() {
     let (eps, _) = geometric_porosity(&p);
     let want = 1.0 - layout.clump_volume_m3 / (40e-6 * 40e-6 * 30e-6);
     assert!((eps - want).abs() < 1e-4, "{eps} vs {want}");
-    let g = voxelise(&p, 0.25e-6);
+    let g = voxelise(&p, 0.25e-6).unwrap();
     assert!(
         (g.porosity() - want).abs() < 1e-3,
         "voxel {} vs {want}",
@@ -111,7 +111,7 @@ fn clump_volume_is_counted_once() {
 #[test]
 fn summary_and_solid_mask() {
     let p = random_packing(60, 8e-6, 40e-6, 30e-6, 2);
-    let (s, g) = summarise(&p, 1e-6);
+    let (s, g) = summarise(&p, 1e-6).unwrap();
     assert_eq!(g.shape, [40, 40, 30]);
     assert!((s.porosity_voxel - s.porosity).abs() < 0.01, "{s:?}");
     for d in ["x", "y", "z"] {
@@ -141,7 +141,7 @@ fn porosity_voxel_convergence_table() {
     println!("| voxel size | d/h | voxels | voxel porosity | difference |");
     println!("|---|---|---|---|---|");
     for per_d in [4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0] {
-        let g = voxelise(&p, d / per_d);
+        let g = voxelise(&p, d / per_d).unwrap();
         println!(
             "| {:.3} µm | {per_d} | {}x{}x{} | {:.5} | {:+.5} |",
             g.voxel_size_m * 1e6,

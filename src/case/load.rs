@@ -18,10 +18,15 @@ pub struct LoadedCase {
     pub path: PathBuf,
 }
 
-/// Read, parse and validate a case file.
+/// Largest case file read: the longest preset with every comment is about 10 KiB, and a
+/// size table of a thousand rows stays under 100 KiB.
+pub const MAX_CASE_FILE_BYTES: u64 = 1 << 20;
+
+/// Read, parse and validate a case file (a regular file of at most
+/// [`MAX_CASE_FILE_BYTES`]; a FIFO or device is refused before it is opened).
 pub fn load_case(path: &Path) -> Result<LoadedCase> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| Error::input(path, format!("cannot read the case file: {e}")))?;
+    let bytes =
+        crate::io::user_file::read_user_file_limited(path, "case file", MAX_CASE_FILE_BYTES)?;
     let text = String::from_utf8(bytes).map_err(|_| Error::Case {
         file: path.to_path_buf(),
         line: None,
@@ -94,8 +99,14 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
     let case: Case = toml::from_str(text).map_err(|e| {
         let span = e.span();
         let line = span.as_ref().map(|s| line_of(text, s.start));
+        // A key missing from the top level comes with the whole document as its span,
+        // which would name the document's first key as the table it is missing from.
+        let whole_document = span
+            .as_ref()
+            .is_some_and(|s| s.start == 0 && s.end >= text.trim_end().len());
         let mut field = span
             .as_ref()
+            .filter(|_| !whole_document)
             .and_then(|s| path_at(text, s))
             .unwrap_or_default();
         let (message, value) = explain_serde(e.message(), &mut field);
@@ -104,17 +115,20 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
     // 4. Ranges and physics.
     let findings = validate(&case);
     let fmt = |f: &Finding| {
-        let base = field_base(&f.field);
-        let line = line_of_path(text, &f.field).or_else(|| line_of_path(text, &base));
-        err(line, &f.field, value_of(f), f.message.clone()).to_string()
+        err(
+            line_of_finding(text, f),
+            &f.field,
+            value_of(f),
+            f.message.clone(),
+        )
+        .to_string()
     };
     let errors: Vec<&Finding> = findings
         .iter()
         .filter(|f| f.severity == Severity::Error)
         .collect();
     if let Some(first) = errors.first() {
-        let line = line_of_path(text, &first.field)
-            .or_else(|| line_of_path(text, &field_base(&first.field)));
+        let line = line_of_finding(text, first);
         let mut message = first.message.clone();
         if errors.len() > 1 {
             let rest: Vec<String> = errors[1..].iter().map(|f| fmt(f)).collect();
@@ -133,6 +147,17 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
         text: text.to_string(),
         path: path.to_path_buf(),
     })
+}
+
+/// The line of a finding's field; of its list when an element has no own span; of its
+/// table when the key is not written (a default that conflicts with another key).
+fn line_of_finding(text: &str, f: &Finding) -> Option<usize> {
+    line_of_path(text, &f.field)
+        .or_else(|| line_of_path(text, &field_base(&f.field)))
+        .or_else(|| {
+            let (table, _) = f.field.rsplit_once('.')?;
+            line_of_path(text, table)
+        })
 }
 
 /// The finding's value for the message (none when the check gave none).
@@ -222,6 +247,9 @@ fn explain_serde(raw: &str, field: &mut String) -> (String, Option<String>) {
             "a boolean" | "bool" => "must be true or false".to_string(),
             "a string" => "must be a string in double quotes".to_string(),
             "a sequence" => "must be a list in square brackets".to_string(),
+            other if other.starts_with("struct ") => {
+                "must be a table: write it as a [section] with its keys (`calsim init DIR` writes every key)".to_string()
+            }
             other => format!("has the wrong type: expected {other}"),
         };
         return (want, Some(value));

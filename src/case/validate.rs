@@ -7,6 +7,9 @@
 //! flow. Each finding names the dotted field, the value and the allowed range.
 
 use super::schema::{Case, DiameterSpec, Material, Shape};
+use crate::model::memory::{
+    check_grid_voxels, physical_memory_bytes, GridTooLarge, FLOW_BYTES_PER_VOXEL, MAX_GRID_VOXELS,
+};
 use crate::model::Axis;
 
 /// Whether a finding stops the case.
@@ -128,11 +131,17 @@ impl Checker {
     }
 }
 
-/// Format a number the way a user would write it in TOML.
+/// Format a number the way a user would write it in TOML, rounded to 12 significant
+/// digits so that arithmetic noise does not show (30, not 29.999999999999996).
 pub fn fmt_num(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
+    let v = if v.is_finite() {
+        format!("{v:.11e}").parse::<f64>().unwrap_or(v)
+    } else {
+        v
+    };
     let a = v.abs();
     if (1e-3..1e6).contains(&a) {
         let s = format!("{v}");
@@ -160,12 +169,6 @@ pub fn rayleigh_time_s(case: &Case) -> f64 {
     std::f64::consts::PI * r * (m.density_kg_m3 / g).sqrt() / (0.1631 * m.poisson_ratio + 0.8766)
 }
 
-/// Peak memory of the native Stokes solve per voxel of the pore grid: 3.43 GiB for a
-/// 256³ image at 50 % porosity (docs/performance.md, "256³ in under 5 minutes"), ≈ 220 B.
-const FLOW_BYTES_PER_VOXEL: f64 = 220.0;
-
-const GIB: f64 = (1u64 << 30) as f64;
-
 /// Voxels of the degree-0 pore grid: side/h across, the settled bed height over h along z,
 /// the height estimated from the particles' solid volume at 45 % porosity (a loose random
 /// packing; the demo's 30 spheres give 31.7 µm for a measured ≈ 30 µm). `None` when the
@@ -174,7 +177,10 @@ fn estimated_voxels(case: &Case) -> Option<f64> {
     let h = case.pore.voxel_size_um * 1e-6;
     let side = case.domain.side_um * 1e-6;
     let solid = case.particles.total_volume_m3(case.seed);
-    let height = solid / (0.55 * side * side);
+    // At least one layer of the largest particle: a few particles in a wide box still
+    // make a bed one particle tall.
+    let layer = case.particles.max_diameter_m() * case.particles.aspect_ratio.max(1.0);
+    let height = (solid / (0.55 * side * side)).max(layer);
     let voxels = (side / h).powi(2) * (height / h);
     (voxels.is_finite() && voxels > 0.0).then_some(voxels)
 }
@@ -185,12 +191,34 @@ pub fn estimated_flow_memory_bytes(case: &Case) -> Option<f64> {
     estimated_voxels(case).map(|v| v * FLOW_BYTES_PER_VOXEL)
 }
 
-/// Physical memory from `/proc/meminfo` (`MemTotal`); `None` where it cannot be read.
-fn physical_memory_bytes() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
+/// The degree-0 grid of `case` checked against this machine's memory: `None` when it fits,
+/// when the inputs are not valid numbers, or when the memory cannot be read.
+/// `calsim run` refuses a case that fails this before its first stage.
+pub fn grid_exceeds_this_machine(case: &Case) -> Option<GridTooLarge> {
+    let voxels = estimated_voxels(case)?;
+    let total = physical_memory_bytes()? as f64;
+    check_grid_voxels(voxels, case.pore.voxel_size_um, total).err()
+}
+
+/// Why `engine` cannot run on `case`'s cell direction: the cell model reads the tortuosity
+/// of `cell.direction`, which only a direction in `flow.directions` has. `None` when fine
+/// (or when no cell model runs). `calsim run --cell` asks this again for its engine.
+pub fn cell_direction_problem(
+    case: &Case,
+    engine: crate::case::cell::CellEngine,
+) -> Option<String> {
+    let d = case.cell.direction;
+    (engine != crate::case::cell::CellEngine::None && !case.flow.directions.contains(&d)).then(|| {
+        format!(
+            "is not among flow.directions ({}): the cell model needs that direction's tortuosity; add \"{d}\" to flow.directions or set cell.direction to one of them",
+            case.flow
+                .directions
+                .iter()
+                .map(|a| format!("\"{a}\""))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })
 }
 
 /// Check a parsed case. Findings are in file order of their sections.
@@ -287,11 +315,11 @@ pub fn validate(case: &Case) -> Vec<Finding> {
                     "must be in [1, 10] (long axis / short axis; the seed uses 1.5)",
                 );
             }
-            if !(1..=50).contains(&p.spheres_per_particle) {
+            if !(2..=50).contains(&p.spheres_per_particle) {
                 c.error(
                     "particles.spheres_per_particle",
                     p.spheres_per_particle,
-                    "must be in [1, 50] (the seed's ellipsoids use 9)",
+                    "must be in [2, 50] for an ellipsoid: one sphere cannot carry an aspect ratio (the seed's ellipsoids use 9; use shape = \"sphere\" for spheres)",
                 );
             }
         }
@@ -322,6 +350,21 @@ pub fn validate(case: &Case) -> Vec<Finding> {
             format!(
                 "must exceed the largest particle dimension ({} µm)",
                 fmt_num(dmax * 1e6)
+            ),
+        );
+    }
+    // The native DEM's neighbour search needs the box to hold two of the longest particle
+    // plus its skin, or a particle meets its own periodic image (LIGGGHTS needs two).
+    let periodic_min = 2.0 * dmax * (1.0 + crate::dem::DemParams::default().skin_ratio);
+    if side_m > dmax && side_m < periodic_min {
+        c.error(
+            "box.side_um",
+            fmt_num(case.domain.side_um),
+            format!(
+                "must be at least {} µm: twice the largest particle dimension ({} µm) plus the {} % neighbour skin, so that no particle touches its own periodic image; raise box.side_um or use smaller particles",
+                fmt_num((periodic_min * 1e6 * 1000.0).ceil() / 1000.0),
+                fmt_num(dmax * 1e6),
+                fmt_num(crate::dem::DemParams::default().skin_ratio * 100.0)
             ),
         );
     }
@@ -563,24 +606,23 @@ pub fn validate(case: &Case) -> Vec<Finding> {
         c.warn("pore.voxel_size_um", fmt_num(v), w);
     }
 
-    // Only on an otherwise valid case: the estimate samples the particle set.
+    // Only on an otherwise valid case: the estimate samples the particle set. Beyond any
+    // machine's memory is an error; beyond this one's a warning (the run may go elsewhere;
+    // `calsim run` refuses it on a machine it does not fit).
     let valid_so_far = !c.findings.iter().any(|f| f.severity == Severity::Error);
-    let estimate = valid_so_far.then(|| estimated_voxels(case)).flatten();
-    if let (Some(voxels), Some(total)) = (estimate, physical_memory_bytes()) {
-        let need = voxels * FLOW_BYTES_PER_VOXEL;
-        if need > total as f64 {
-            // The voxel size at which the estimate is half the machine's memory.
-            let fits = v * (need / (0.5 * total as f64)).cbrt();
+    if let Some(voxels) = valid_so_far.then(|| estimated_voxels(case)).flatten() {
+        let any_machine = MAX_GRID_VOXELS * FLOW_BYTES_PER_VOXEL;
+        if let Err(e) = check_grid_voxels(voxels, v, any_machine) {
+            c.error(
+                "pore.voxel_size_um",
+                fmt_num(v),
+                e.describe("the largest grid calsim accepts,"),
+            );
+        } else if let Some(e) = grid_exceeds_this_machine(case) {
             c.warn(
                 "pore.voxel_size_um",
                 fmt_num(v),
-                format!(
-                    "about {:.2e} voxels: the native flow solve would need about {:.0} GiB, more than this machine's {:.0} GiB; use voxel_size_um ≥ {} µm",
-                    voxels,
-                    need / GIB,
-                    total as f64 / GIB,
-                    fmt_num((fits * 100.0).ceil() / 100.0)
-                ),
+                e.describe("this machine's"),
             );
         }
     }
@@ -631,6 +673,13 @@ pub fn validate(case: &Case) -> Vec<Finding> {
     // [cell]
     for (field, message) in case.cell.validate() {
         c.error(&field, "", message);
+    }
+    if let Some(message) = cell_direction_problem(case, case.cell.engine) {
+        c.error(
+            "cell.direction",
+            format!("\"{}\"", case.cell.direction),
+            message,
+        );
     }
 
     c.findings

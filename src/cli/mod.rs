@@ -268,11 +268,18 @@ pub enum BoundaryArg {
     InletOutlet,
 }
 
+/// Largest `--jobs`: each job is a thread (or an MPI rank), and far more than the cores
+/// only costs memory; a typo such as 100000 would otherwise start that many threads.
+pub const MAX_JOBS: usize = 1024;
+
 /// `--jobs` must be a positive count: 0 would mean "no worker", which is refused
-/// with the fix instead of running serially without saying so.
+/// with the fix instead of running serially without saying so; above [`MAX_JOBS`] too.
 fn parse_jobs(s: &str) -> std::result::Result<usize, String> {
     match s.parse::<usize>() {
         Ok(0) => Err("must be at least 1 (how many items or threads run at once)".into()),
+        Ok(n) if n > MAX_JOBS => Err(format!(
+            "{n} is more than {MAX_JOBS}; use at most the number of cores (`nproc`)"
+        )),
         Ok(n) => Ok(n),
         Err(_) => Err(format!("{s:?} is not a whole number of jobs (e.g. 2)")),
     }

@@ -94,6 +94,22 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
     let settings = args.settings();
     // Bad options are refused before the image is read.
     check_settings(&settings)?;
+    // Output paths before any work: a VTK directory that cannot be one would otherwise
+    // fail only after the solves, losing their table.
+    if let Some(dir) = &args.vtk {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Error::Usage(format!(
+                "--vtk {}: exists and is not a directory; --vtk names a directory for the .vti/.vtp files",
+                dir.display()
+            )));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::Usage(format!(
+                "--vtk {}: cannot create the directory: {e}",
+                dir.display()
+            ))
+        })?;
+    }
     let raw_shape = match &args.shape {
         None => None,
         Some(v) if v.len() == 3 => Some([v[0], v[1], v[2]]),
@@ -201,7 +217,8 @@ pub fn transport_grid(
         viscosity_pa_s: settings.viscosity,
         density_kg_m3: settings.density,
         workdir: workdir.clone(),
-        threads: settings.jobs.max(1),
+        // More threads than cores only slows the native solve and oversubscribes MPI.
+        threads: settings.jobs.clamp(1, cores()),
         ..TransportOptions::default()
     };
     let solver: Box<dyn FlowSolver> = match settings.flow {
@@ -325,6 +342,11 @@ pub fn parse_size(s: &str) -> std::result::Result<u64, String> {
             "{s:?} is not a size: use e.g. 16G, 500M or a byte count"
         )),
     }
+}
+
+/// Cores available to this process (1 when unknown).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// A fresh scratch directory for external engines.

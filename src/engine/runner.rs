@@ -3,11 +3,11 @@
 //! [`run`] starts the program in its own process group, in a working
 //! directory with extra environment, streams its stdout and stderr line by
 //! line into a log file (and to a caller's callback, for progress parsing),
-//! and waits for it under a timeout. On timeout or Ctrl-C the whole group gets
-//! SIGTERM, then SIGKILL after a grace period. A non-zero exit becomes
-//! [`Error::Solver`] quoting the last [`TAIL_LINES`] lines of the log and its
-//! path. The child also gets `PR_SET_PDEATHSIG` so a `kill -9` of calsim does
-//! not leave a solver running.
+//! and waits for it under a timeout. On timeout, Ctrl-C or SIGTERM (recorded by
+//! [`super::interrupt`]) the whole group gets SIGTERM, then SIGKILL after a grace period.
+//! A non-zero exit becomes [`Error::Solver`] quoting the last [`TAIL_LINES`] lines of the
+//! log and its path. The child also gets `PR_SET_PDEATHSIG` (SIGTERM, which an MPI launcher
+//! forwards to its ranks) so a `kill -9` of calsim does not leave a solver running.
 //!
 //! It is blocking for the caller; inside it uses a small tokio runtime so the
 //! two output pipes, the timeout and the interrupt are awaited together.
@@ -148,9 +148,14 @@ async fn run_async(
     // child when calsim dies, and touches no memory of the parent.
     unsafe {
         command.pre_exec(|| {
-            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+            libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM);
             Ok(())
         });
+    }
+    // From here a signal stops this command rather than calsim (see `interrupt`).
+    let _external = super::interrupt::ExternalGuard::new();
+    if super::interrupt::requested().is_some() {
+        return Err(Error::Interrupted);
     }
     let start = Instant::now();
     let mut child = command.spawn().map_err(|e| Error::Solver {
@@ -200,8 +205,14 @@ async fn run_async(
         }
     };
     tokio::pin!(sleep_until_deadline);
-    let ctrl_c = tokio::signal::ctrl_c();
-    tokio::pin!(ctrl_c);
+    // The process-wide handler records the signal; a tokio handler would stay installed
+    // and swallow every later Ctrl-C of the run.
+    let interrupted = async {
+        while super::interrupt::requested().is_none() {
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    };
+    tokio::pin!(interrupted);
 
     let mut pipes_open = true;
     let ending = loop {
@@ -215,7 +226,7 @@ async fn run_async(
                 break Ending::Exited(status);
             }
             _ = &mut sleep_until_deadline => break Ending::TimedOut,
-            _ = &mut ctrl_c => break Ending::Interrupted,
+            _ = &mut interrupted => break Ending::Interrupted,
         }
     };
     if !matches!(ending, Ending::Exited(_)) {

@@ -201,15 +201,22 @@ fn shape3(path: &Path, shape: &[usize]) -> Result<[usize; 3]> {
     }
 }
 
-/// The `descr` of an .npy header, checking the magic.
-fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
+/// What an .npy header says: the dtype `descr`, the `shape`, and where the data start.
+struct NpyHeader {
+    descr: String,
+    shape: Vec<usize>,
+    data_offset: usize,
+}
+
+/// Parse an .npy header, checking the magic.
+fn npy_header(path: &Path, bytes: &[u8]) -> Result<NpyHeader> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err(Error::input(
             path,
             "not a NumPy .npy file (bad magic); save it with numpy.save",
         ));
     }
-    let (len, off) = if bytes[6] == 1 {
+    let (len, off): (usize, usize) = if bytes[6] == 1 {
         (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10)
     } else {
         if bytes.len() < 12 {
@@ -221,7 +228,7 @@ fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
         )
     };
     let header = bytes
-        .get(off..off + len)
+        .get(off..off.saturating_add(len))
         .map(|h| String::from_utf8_lossy(h).into_owned())
         .ok_or_else(|| Error::input(path, "truncated .npy header"))?;
     let at = header
@@ -230,9 +237,47 @@ fn npy_descr(path: &Path, bytes: &[u8]) -> Result<String> {
     let rest = &header[at + 7..];
     let q0 = rest.find('\'').map(|p| p + 1);
     let q1 = q0.and_then(|q| rest[q..].find('\'').map(|p| p + q));
-    match (q0, q1) {
-        (Some(a), Some(b)) => Ok(rest[a..b].to_string()),
-        _ => Err(Error::input(path, "cannot parse the .npy dtype")),
+    let descr = match (q0, q1) {
+        (Some(a), Some(b)) => rest[a..b].to_string(),
+        _ => return Err(Error::input(path, "cannot parse the .npy dtype")),
+    };
+    let bad_shape = || Error::input(path, "cannot parse the .npy shape");
+    let at = header.find("'shape'").ok_or_else(bad_shape)?;
+    let rest = &header[at + 7..];
+    let (p0, p1) = match (rest.find('('), rest.find(')')) {
+        (Some(a), Some(b)) if b > a => (a, b),
+        _ => return Err(bad_shape()),
+    };
+    let shape = rest[p0 + 1..p1]
+        .split(',')
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse::<usize>().map_err(|_| bad_shape()))
+        .collect::<Result<Vec<usize>>>()?;
+    Ok(NpyHeader {
+        descr,
+        shape,
+        data_offset: off + len,
+    })
+}
+
+/// Refuse an image whose stated shape needs more data than the file holds, before any
+/// allocation of that shape (a header can claim 10¹⁵ voxels in a 4 KB file).
+fn check_data_size(path: &Path, shape: &[usize], item_bytes: usize, have: usize) -> Result<()> {
+    let need = shape
+        .iter()
+        .try_fold(item_bytes, |acc, &n| acc.checked_mul(n));
+    match need {
+        Some(need) if need <= have => Ok(()),
+        _ => Err(Error::input(
+            path,
+            format!(
+                "the header states shape {shape:?} ({} bytes of data) but the file holds {have} \
+                 bytes after it: the file is truncated or its header is wrong; save it again \
+                 with numpy.save",
+                need.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string()),
+            ),
+        )),
     }
 }
 
@@ -280,8 +325,16 @@ where
 
 fn read_npy(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
     let bytes = read_user_file(path, "image")?;
-    let descr = npy_descr(path, &bytes)?;
-    match descr.as_str() {
+    let header = npy_header(path, &bytes)?;
+    let item_bytes = match header.descr.as_str() {
+        "<f8" | ">f8" => 8,
+        "<f4" | ">f4" => 4,
+        "<u2" | ">u2" => 2,
+        _ => 1,
+    };
+    let have = bytes.len().saturating_sub(header.data_offset);
+    check_data_size(path, &header.shape, item_bytes, have)?;
+    match header.descr.as_str() {
         "|b1" => npy_typed::<bool>(path, &bytes),
         "|u1" => npy_typed::<u8>(path, &bytes),
         "|i1" => npy_typed::<i8>(path, &bytes),
@@ -395,21 +448,27 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
         }
     };
     let shape = shape3(path, &shape)?;
-    let bytes = read_user_file(path, "image")?;
-    let n = shape[0] * shape[1] * shape[2];
-    if bytes.len() != n * size {
+    // The size check comes before the read, with checked arithmetic: --shape may be huge.
+    let have = open_user_file(path, "image")?
+        .metadata()
+        .map_err(|e| Error::io(path, e))?
+        .len();
+    let need = shape
+        .iter()
+        .try_fold(size as u64, |acc, &n| acc.checked_mul(n as u64));
+    if need != Some(have) {
         return Err(Error::input(
             path,
             format!(
-                "file has {} bytes but --shape {}x{}x{} with --dtype {dtype} needs {}",
-                bytes.len(),
+                "file has {have} bytes but --shape {}x{}x{} with --dtype {dtype} needs {}",
                 shape[0],
                 shape[1],
                 shape[2],
-                n * size
+                need.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string())
             ),
         ));
     }
+    let bytes = read_user_file(path, "image")?;
     // Floats as f64 (exact for f32); integers only need "any byte nonzero".
     let float = |q: usize| -> Option<f64> {
         let b = &bytes[q * size..(q + 1) * size];

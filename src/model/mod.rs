@@ -9,6 +9,7 @@
 //! - [`cell_result`]: [`CellResult`] — one discharge of the cell model at one degree.
 //! - [`clump`]: the multi-sphere layout of an ellipsoid, shared by both DEM engines.
 //! - [`stage_record`]: the `manifest.json` / `failure.json` records of stage items.
+//! - [`memory`]: the memory a voxel grid needs and whether this machine has it.
 //!
 //! SI units throughout.
 
@@ -17,6 +18,7 @@ pub mod cell_result;
 pub mod clump;
 pub mod flow_field;
 pub mod flow_solver;
+pub mod memory;
 pub mod packing;
 pub mod pore_summary;
 pub mod stage_record;

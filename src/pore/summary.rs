@@ -7,14 +7,16 @@
 
 use super::{connected_fluid_axes, geometric_porosity, voxelise};
 use crate::model::{Axis, Packing, PoreSummary, VoxelGrid};
+use crate::Result;
 use std::collections::BTreeMap;
 
 /// Periodicity of a packing's voxel grid: x and y wrap, z is bounded by the plates.
 pub const PACKING_PERIODIC: [bool; 3] = [true, true, false];
 
-/// Voxelise `packing` and report its porosities.
-pub fn summarise(packing: &Packing, voxel_size_m: f64) -> (PoreSummary, VoxelGrid) {
-    let grid = voxelise(packing, voxel_size_m);
+/// Voxelise `packing` and report its porosities (an error when the grid cannot fit, see
+/// [`voxelise`]).
+pub fn summarise(packing: &Packing, voxel_size_m: f64) -> Result<(PoreSummary, VoxelGrid)> {
+    let grid = voxelise(packing, voxel_size_m)?;
     let (porosity, method) = geometric_porosity(packing);
     let mut connected = BTreeMap::new();
     // One flood fill for the three axes (the same masks as one fill per axis).
@@ -39,7 +41,7 @@ pub fn summarise(packing: &Packing, voxel_size_m: f64) -> (PoreSummary, VoxelGri
         bulk: None,
         porosity_profile: super::bulk::planar_porosity(&grid),
     };
-    (summary, grid)
+    Ok((summary, grid))
 }
 
 #[cfg(test)]
@@ -56,7 +58,7 @@ mod tests {
         let sphere = Sphere::free(0, [0.5 * l; 3], r);
         let mut p = Packing::of_spheres("test", [l, l, l], l, vec![sphere]);
         p.degree_pct = 10.0;
-        let (s, g) = summarise(&p, l / 40.0);
+        let (s, g) = summarise(&p, l / 40.0).unwrap();
         assert_eq!(g.shape, [40, 40, 40]);
         let exact = 1.0 - 4.0 / 3.0 * std::f64::consts::PI * 0.4f64.powi(3);
         assert!((s.porosity - exact).abs() < 1e-4, "{s:?}");

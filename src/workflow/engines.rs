@@ -62,6 +62,28 @@ fn dem_progress_message(p: &crate::dem::DemProgress) -> String {
     )
 }
 
+/// The DEM progress message with an ETA: the steps still to go (of the case's
+/// [`super::dem_estimate::DemEstimate`]) at the pace of the steps so far.
+fn dem_progress_with_eta(
+    p: &crate::dem::DemProgress,
+    estimated_steps: Option<f64>,
+    started: std::time::Instant,
+) -> String {
+    let base = dem_progress_message(p);
+    let done = p.step as f64;
+    match estimated_steps {
+        Some(total) if done > 0.0 && total > done => {
+            let eta = started.elapsed().as_secs_f64() * (total - done) / done;
+            format!(
+                "{base} of about {total:.2e}, ETA {}",
+                super::dem_estimate::format_duration(eta)
+            )
+        }
+        Some(total) if done > 0.0 => format!("{base}, past the estimated {total:.2e} steps"),
+        _ => base,
+    }
+}
+
 /// Run the DEM stage with `engine`.
 pub fn run_dem(
     engine: DemEngine,
@@ -72,8 +94,10 @@ pub fn run_dem(
     match engine {
         DemEngine::Native => {
             let params = crate::dem::DemParams::from_case(case);
+            let estimated = super::dem_estimate::DemEstimate::of_case(case).map(|e| e.steps());
+            let started = std::time::Instant::now();
             let out = crate::dem::run(&params, &mut |p| {
-                progress(p.fraction, &dem_progress_message(&p))
+                progress(p.fraction, &dem_progress_with_eta(&p, estimated, started))
             })?;
             Ok(native_dem_output(out))
         }
@@ -175,7 +199,7 @@ fn liggghts_dem_output(
 
 /// Voxelise one packing: its summary (with the bulk region) and solid image.
 pub fn run_pore(case: &Case, packing: &Packing) -> Result<(PoreSummary, VoxelGrid)> {
-    let (mut summary, grid) = crate::pore::summarise(packing, case.pore.voxel_size_um * 1e-6);
+    let (mut summary, grid) = crate::pore::summarise(packing, case.pore.voxel_size_um * 1e-6)?;
     summary.degree_pct = packing.degree_pct;
     summary.bulk = Some(crate::pore::bulk::bulk_layers(
         &grid,

@@ -9,10 +9,12 @@
 //! - [`flow_item`]: one flow item: confined and bulk numbers, and the resolution estimate.
 //! - [`manifest`]: manifests, failure records, hashing, atomic writes.
 //! - [`lock`]: one `calsim run` per directory.
+//! - [`dem_estimate`]: the bed height and DEM work of a case, before it runs.
 //! - [`status`]: the done / pending / failed table.
 //! - [`progress`]: progress bars.
 
 pub mod crossval;
+pub mod dem_estimate;
 pub mod engines;
 pub mod flow_item;
 pub mod lock;

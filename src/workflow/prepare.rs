@@ -1,9 +1,15 @@
 //! `calsim prepare`: validate the case, fill in every default, write the run directory.
+//!
+//! Everything that can refuse the case runs before anything is written: the case
+//! validation, then the DEM engines' own parameter checks ([`check_engines`]), so a bad
+//! case leaves no run directory and no `plan.json` that `calsim run` would accept. The
+//! writes happen under the run lock: `prepare --force` refuses while a run works there.
 
+use super::lock::RunLock;
 use super::manifest::{write_atomic, write_json_atomic};
 use super::plan::Plan;
 use super::rundir::RunDir;
-use crate::case::{load_case, resolved, Case};
+use crate::case::{load_case, resolved, Case, LoadedCase};
 use crate::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -26,7 +32,12 @@ pub fn default_run_dir(name: &str) -> PathBuf {
 /// Prepare `case_path` into `out` (or `runs/<name>`).
 pub fn prepare(case_path: &Path, out: Option<&Path>, force: bool) -> Result<Prepared> {
     let loaded = load_case(case_path)?;
-    prepare_case(loaded.case, loaded.warnings, out, force)
+    check_engines(&loaded)?;
+    let mut warnings = loaded.warnings.clone();
+    if let Some(e) = super::dem_estimate::DemEstimate::of_case(&loaded.case) {
+        warnings.extend(e.warnings(&loaded.case, case_path));
+    }
+    prepare_case(loaded.case, warnings, out, force)
 }
 
 /// Prepare an already loaded and validated `case` (a study's members are cases
@@ -65,6 +76,7 @@ pub fn prepare_case(
         )));
     }
     std::fs::create_dir_all(&root).map_err(|e| Error::io(&root, e))?;
+    let _lock = RunLock::acquire(&run_dir.lock())?;
     std::fs::create_dir_all(run_dir.logs()).map_err(|e| Error::io(run_dir.logs(), e))?;
     if !unchanged {
         write_atomic(&run_dir.resolved_case(), text.as_bytes())?;
@@ -77,4 +89,34 @@ pub fn prepare_case(
         rendered,
         unchanged,
     })
+}
+
+/// The DEM engines' parameter checks on a validated case (the native engine's and
+/// LIGGGHTS'), so that a case one of them would refuse at run time is refused now, naming
+/// the case file (and the field's line where the engine names the field).
+pub fn check_engines(loaded: &LoadedCase) -> Result<()> {
+    let case: &Case = &loaded.case;
+    let as_case_error = |e: Error| {
+        let message = match e {
+            Error::Stage { message, .. } | Error::Usage(message) => message,
+            other => return other,
+        };
+        // The native engine words its findings `field.name: what is wrong`.
+        let (field, message) = match message.split_once(": ") {
+            Some((f, m)) if f.contains('.') && !f.contains(' ') => (f.to_string(), m.to_string()),
+            _ => (String::new(), message),
+        };
+        Error::Case {
+            file: loaded.path.clone(),
+            line: crate::case::spans::line_of_path(&loaded.text, &field),
+            field,
+            value: None,
+            message,
+        }
+    };
+    crate::dem::DemParams::from_case(case)
+        .validate()
+        .map_err(as_case_error)?;
+    crate::engine::liggghts::LiggghtsParams::from_case(case).map_err(as_case_error)?;
+    Ok(())
 }

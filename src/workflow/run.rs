@@ -96,17 +96,21 @@ pub fn dem_inputs(case: &Case) -> BTreeMap<String, String> {
 /// Run every stage of `run_dir` (up to `stop_after`).
 pub fn run(run_dir: &RunDir, opts: &RunOptions) -> Result<RunReport> {
     let case = load_resolved(run_dir)?;
+    preflight(run_dir, &case, opts)?;
     let _lock = RunLock::acquire(&run_dir.lock())?;
+    super::manifest::remove_stale_temps(&run_dir.root);
     let mut report = RunReport::default();
     let dem_engine = opts.dem.unwrap_or(case.dem.engine);
     let flow_engine = opts.flow.unwrap_or(case.flow.engine);
 
     run_dem_stage(run_dir, &case, dem_engine, opts, &mut report)?;
+    stop_if_interrupted()?;
     if opts.stop_after == Some(Stage::Dem) {
         return Ok(report);
     }
     let mut failures = Vec::new();
     run_pore_stage(run_dir, &case, opts, &mut report, &mut failures)?;
+    stop_if_interrupted()?;
     if opts.stop_after == Some(Stage::Pore) {
         return finish(report, failures);
     }
@@ -118,14 +122,72 @@ pub fn run(run_dir: &RunDir, opts: &RunOptions) -> Result<RunReport> {
         &mut report,
         &mut failures,
     )?;
+    stop_if_interrupted()?;
     if opts.stop_after == Some(Stage::Flow) {
         return finish(report, failures);
     }
     let cell = opts.cell.unwrap_or(case.cell.engine);
     if cell != CellEngine::None {
         run_cell_stage(run_dir, &case, cell, opts, &mut report, &mut failures)?;
+        stop_if_interrupted()?;
     }
     finish(report, failures)
+}
+
+/// After Ctrl-C or SIGTERM the run stops: no further stage or item starts, and every
+/// finished item is kept (it wrote its manifest).
+fn stop_if_interrupted() -> Result<()> {
+    match crate::engine::interrupt::requested() {
+        Some(_) => Err(Error::Interrupted),
+        None => Ok(()),
+    }
+}
+
+/// Refusals that depend on this machine or on the run's engine flags, before any stage
+/// starts (exit 2): a pore grid beyond this machine's memory, a cell model (from `--cell`)
+/// whose direction is not solved.
+fn preflight(run_dir: &RunDir, case: &Case, opts: &RunOptions) -> Result<()> {
+    let case_error = |field: &str, value: String, message: String| Error::Case {
+        file: run_dir.resolved_case(),
+        line: None,
+        field: field.to_string(),
+        value: Some(value),
+        message,
+    };
+    let stops_before_pore = opts.stop_after == Some(Stage::Dem);
+    if let (false, Some(e)) = (
+        stops_before_pore,
+        crate::case::validate::grid_exceeds_this_machine(case),
+    ) {
+        return Err(case_error(
+            "pore.voxel_size_um",
+            crate::case::validate::fmt_num(case.pore.voxel_size_um),
+            format!(
+                "{}; change it in the case file and run `calsim prepare --force`",
+                e.describe("this machine's")
+            ),
+        ));
+    }
+    let flow = opts.flow.unwrap_or(case.flow.engine);
+    let absolute = std::path::absolute(&run_dir.root).unwrap_or_else(|_| run_dir.root.clone());
+    if flow == FlowEngine::Openfoam
+        && !stops_before_pore
+        && absolute.to_string_lossy().chars().any(char::is_whitespace)
+    {
+        return Err(Error::Usage(format!(
+            "{}: the run directory's path holds a space, which OpenFOAM's tools (checkMesh, simpleFoam) cannot take in a case path; move or link the run directory to a path without spaces",
+            absolute.display()
+        )));
+    }
+    let cell = opts.cell.unwrap_or(case.cell.engine);
+    if let Some(message) = crate::case::validate::cell_direction_problem(case, cell) {
+        return Err(case_error(
+            "cell.direction",
+            format!("\"{}\"", case.cell.direction),
+            message,
+        ));
+    }
+    Ok(())
 }
 
 fn finish(report: RunReport, failures: Vec<String>) -> Result<RunReport> {
@@ -224,7 +286,8 @@ fn for_each_item<T: Sync, R: Send>(
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
                 loop {
                     let i = next.fetch_add(1, Ordering::SeqCst);
-                    if i >= items.len() {
+                    // After Ctrl-C no new item starts.
+                    if i >= items.len() || crate::engine::interrupt::requested().is_some() {
                         break;
                     }
                     let r = match &pool {

@@ -1,0 +1,439 @@
+//! Faults and hostile input through the binary: each ends in a clear error (exit 2, naming
+//! the file, the field and the fix) before any big allocation, never in a panic, an abort
+//! or a hang. Every command runs under a time limit, so a hang fails the test instead of
+//! blocking it.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Exit code (None when killed by a signal), stdout, stderr.
+struct Outcome {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+/// Run `calsim ARGS` in `cwd`, killing it after `limit` (a hang fails the caller's check).
+fn calsim_within(args: &[&str], cwd: &Path, limit: Duration) -> Outcome {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(cwd)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut stdout = String::new();
+    let mut stderr = String::new();
+    let _ = child.stdout.take().unwrap().read_to_string(&mut stdout);
+    let _ = child.stderr.take().unwrap().read_to_string(&mut stderr);
+    assert!(
+        status.is_some(),
+        "calsim {args:?} did not finish within {limit:?}; stderr so far: {stderr}"
+    );
+    Outcome {
+        code: status.and_then(|s| s.code()),
+        stdout,
+        stderr,
+    }
+}
+
+fn calsim(args: &[&str], cwd: &Path) -> Outcome {
+    calsim_within(args, cwd, Duration::from_secs(60))
+}
+
+/// Exit 2, no panic, and every one of `needles` in stderr.
+fn assert_bad_input(o: &Outcome, needles: &[&str]) {
+    assert_eq!(o.code, Some(2), "stderr: {}", o.stderr);
+    assert!(!o.stderr.contains("panicked"), "{}", o.stderr);
+    for n in needles {
+        assert!(o.stderr.contains(n), "{n:?} missing from: {}", o.stderr);
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The demo case with `edits` (pairs of text to replace) written to `dir/name`.
+fn demo_case(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let init = dir.join(format!("init-{name}"));
+    let o = calsim(&["init", s(&init)], dir);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let mut text = std::fs::read_to_string(init.join("case.toml")).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "the demo case has no {from:?}");
+        text = text.replace(from, to);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_case_file_that_is_a_device_a_fifo_or_huge_is_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let zero = t.path().join("zero.toml");
+    std::os::unix::fs::symlink("/dev/zero", &zero).unwrap();
+    let fifo = t.path().join("fifo.toml");
+    let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+    // SAFETY: mkfifo reads the NUL-terminated path only.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+    for path in [&zero, &fifo] {
+        let o = calsim_within(
+            &["prepare", s(path), "-o", s(&t.path().join("run"))],
+            t.path(),
+            Duration::from_secs(20),
+        );
+        assert_bad_input(&o, &[s(path), "is not a regular file"]);
+    }
+    let big = t.path().join("big.toml");
+    std::fs::write(&big, "# padding\n".repeat(200_000)).unwrap();
+    let o = calsim(
+        &["prepare", s(&big), "-o", s(&t.path().join("run"))],
+        t.path(),
+    );
+    assert_bad_input(&o, &["big.toml", "larger than 1024 KiB"]);
+    assert!(!t.path().join("run").exists());
+}
+
+#[test]
+fn an_image_whose_header_claims_more_than_the_file_holds_is_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let npy = t.path().join("huge.npy");
+    let mut header =
+        "{'descr': '|u1', 'fortran_order': False, 'shape': (100000, 100000, 100000), }".to_string();
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend([1u8; 4096]);
+    std::fs::write(&npy, bytes).unwrap();
+    let o = calsim(&["transport", s(&npy), "--voxel-size", "1e-6"], t.path());
+    assert_bad_input(
+        &o,
+        &[
+            "huge.npy",
+            "shape [100000, 100000, 100000]",
+            "holds 4096 bytes",
+        ],
+    );
+
+    let raw = t.path().join("small.raw");
+    std::fs::write(&raw, [0u8; 4096]).unwrap();
+    let o = calsim(
+        &[
+            "transport",
+            s(&raw),
+            "--voxel-size",
+            "1e-6",
+            "--shape",
+            "1000000000,1000000000,1000000000",
+            "--dtype",
+            "u8",
+        ],
+        t.path(),
+    );
+    assert_bad_input(&o, &["small.raw", "file has 4096 bytes", "more than 2^64"]);
+}
+
+#[test]
+fn transport_jobs_beyond_the_cap_are_refused() {
+    let t = tempfile::tempdir().unwrap();
+    let o = calsim(
+        &["transport", "x.npy", "--voxel-size", "1e-6", "-j", "100000"],
+        t.path(),
+    );
+    assert_bad_input(&o, &["--jobs", "more than 1024"]);
+}
+
+/// A voxel size whose grid cannot fit this machine: prepare warns (the run may go to a
+/// bigger machine), run refuses before the DEM with the size that would fit, and nothing
+/// but the prepared directory exists afterwards.
+#[test]
+fn a_grid_beyond_this_machine_is_refused_before_the_first_stage() {
+    let t = tempfile::tempdir().unwrap();
+    let case = demo_case(
+        t.path(),
+        "fine.toml",
+        &[("voxel_size_um = 1.0", "voxel_size_um = 0.01")],
+    );
+    let run = t.path().join("run");
+    let o = calsim(&["prepare", s(&case), "-o", s(&run)], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("warning:") && o.stderr.contains("GiB"),
+        "{}",
+        o.stderr
+    );
+    let o = calsim(&["run", s(&run), "-q"], t.path());
+    assert_bad_input(
+        &o,
+        &[
+            "case.resolved.toml",
+            "pore.voxel_size_um = 0.01",
+            "more than this machine's",
+            "use voxel_size_um ≥",
+            "calsim prepare --force",
+        ],
+    );
+    assert!(!run.join("dem").exists(), "the DEM ran before the refusal");
+}
+
+/// A million particles in the demo box: prepare warns about the bed height (a column) and
+/// the DEM's steps and time.
+#[test]
+fn a_huge_count_warns_about_the_bed_height_and_the_dem_time() {
+    let t = tempfile::tempdir().unwrap();
+    let case = demo_case(t.path(), "many.toml", &[("count = 30", "count = 1000000")]);
+    let o = calsim(
+        &["prepare", s(&case), "-o", s(&t.path().join("run"))],
+        t.path(),
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    for needle in [
+        "particles.count = 1000000: the settled bed would be about",
+        "a column, not a bed",
+        "the native DEM would take about",
+        "steps of",
+    ] {
+        assert!(
+            o.stderr.contains(needle),
+            "{needle:?} missing: {}",
+            o.stderr
+        );
+    }
+    let _ = o.stdout;
+}
+
+/// A small demo (10 spheres) prepared in `dir/name`: its DEM takes a few seconds.
+fn tiny_run(dir: &Path, name: &str) -> PathBuf {
+    let case = demo_case(
+        dir,
+        &format!("{name}.toml"),
+        &[("count = 30", "count = 10")],
+    );
+    let run = dir.join(name);
+    let o = calsim(&["prepare", s(&case), "-o", s(&run)], dir);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    run
+}
+
+fn spawn_calsim(args: &[&str], cwd: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(cwd)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Wait for `child` at most `limit`; kill it and fail when it does not end.
+fn wait_within(mut child: std::process::Child, limit: Duration, what: &str) -> Outcome {
+    let start = Instant::now();
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: calsim did not end within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut stdout = String::new();
+    let mut stderr = String::new();
+    let _ = child.stdout.take().unwrap().read_to_string(&mut stdout);
+    let _ = child.stderr.take().unwrap().read_to_string(&mut stderr);
+    use std::os::unix::process::ExitStatusExt;
+    Outcome {
+        code: status.code().or(status.signal().map(|sig| 128 + sig)),
+        stdout,
+        stderr,
+    }
+}
+
+/// Two `run`s started at the same instant on one directory: one takes the lock and runs
+/// the DEM, the other is refused (exit 2, naming the holder) or, started after the first
+/// finished, finds the DEM current. The DEM never runs twice.
+#[test]
+fn simultaneous_runs_never_both_run_the_dem() {
+    let t = tempfile::tempdir().unwrap();
+    for trial in 0..3 {
+        let run = tiny_run(t.path(), &format!("twin-{trial}"));
+        let args = ["run", s(&run), "--stop-after", "dem", "-q"];
+        let a = spawn_calsim(&args, t.path());
+        let b = spawn_calsim(&args, t.path());
+        let outs = [
+            wait_within(a, Duration::from_secs(120), "first run"),
+            wait_within(b, Duration::from_secs(120), "second run"),
+        ];
+        let dem_runs = outs
+            .iter()
+            .filter(|o| o.code == Some(0) && o.stdout.contains("dem 1 run"))
+            .count();
+        for o in &outs {
+            assert!(
+                o.code == Some(0) || o.stderr.contains("is in use by another calsim (pid"),
+                "trial {trial}: {:?} {}",
+                o.code,
+                o.stderr
+            );
+        }
+        assert_eq!(
+            dem_runs, 1,
+            "trial {trial}: {} / {}",
+            outs[0].stdout, outs[1].stdout
+        );
+        assert!(
+            !run.join(".calsim.lock").exists(),
+            "the lock was left behind"
+        );
+    }
+}
+
+/// `prepare --force` with a changed case does not replace the case under a running run.
+#[test]
+fn prepare_force_refuses_while_a_run_holds_the_lock() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "held");
+    // A live process of this host stands in for the running calsim.
+    let mut holder = Command::new("sleep").arg("30").spawn().unwrap();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    std::fs::write(
+        run.join(".calsim.lock"),
+        format!("{} {}\n", holder.id(), host.trim()),
+    )
+    .unwrap();
+    let before = std::fs::read_to_string(run.join("case.resolved.toml")).unwrap();
+    let changed = demo_case(
+        t.path(),
+        "changed.toml",
+        &[("count = 30", "count = 10"), ("seed = 1", "seed = 2")],
+    );
+    let o = calsim(
+        &["prepare", s(&changed), "-o", s(&run), "--force"],
+        t.path(),
+    );
+    let _ = holder.kill();
+    let _ = holder.wait();
+    assert_bad_input(
+        &o,
+        &[
+            "is in use by another calsim",
+            &format!("pid {}", holder.id()),
+        ],
+    );
+    let after = std::fs::read_to_string(run.join("case.resolved.toml")).unwrap();
+    assert_eq!(
+        before, after,
+        "prepare --force replaced the case under the run"
+    );
+}
+
+/// Ctrl-C during native work ends calsim at once; every finished item is kept, and the next
+/// `run` resumes (the DEM is current).
+#[test]
+fn ctrl_c_during_a_native_run_stops_it_and_keeps_finished_items() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "sigint");
+    let child = spawn_calsim(&["run", s(&run), "-q"], t.path());
+    let pid = child.id() as i32;
+    let manifest = run.join("dem/manifest.json");
+    let start = Instant::now();
+    while !manifest.is_file() && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(manifest.is_file(), "the DEM did not finish");
+    // SAFETY: signals the child this test started.
+    unsafe {
+        libc::kill(pid, libc::SIGINT);
+    }
+    let o = wait_within(child, Duration::from_secs(10), "after SIGINT");
+    // Either killed by the signal (native work) or stopped between items (exit 1).
+    assert!(
+        o.code == Some(128 + libc::SIGINT)
+            || (o.code == Some(1) && o.stderr.contains("interrupted")),
+        "{:?} {}",
+        o.code,
+        o.stderr
+    );
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "dem"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(o.stdout.contains("0 run, 1 current"), "{}", o.stdout);
+}
+
+/// Processes whose working directory lies under `dir` (a solver calsim started there).
+fn processes_under(dir: &Path) -> Vec<i32> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<i32>() else {
+            continue;
+        };
+        if let Ok(cwd) = std::fs::read_link(e.path().join("cwd")) {
+            if cwd.starts_with(dir) {
+                out.push(pid);
+            }
+        }
+    }
+    out
+}
+
+/// SIGINT and SIGTERM during an external solver (LIGGGHTS) stop the solver's process group
+/// and the whole run (exit 1, "interrupted"), leaving no solver behind; a later signal is
+/// not swallowed.
+#[test]
+fn a_signal_during_an_external_solver_stops_it_and_the_run() {
+    let test = "a_signal_during_an_external_solver_stops_it_and_the_run";
+    if calsim::engine::tools::require_or_skip("liggghts", test).is_none() {
+        return;
+    }
+    let t = tempfile::tempdir().unwrap();
+    for (name, sig) in [("int", libc::SIGINT), ("term", libc::SIGTERM)] {
+        let run = tiny_run(t.path(), name);
+        let child = spawn_calsim(&["run", s(&run), "-q", "--dem", "liggghts"], t.path());
+        let pid = child.id() as i32;
+        let start = Instant::now();
+        while processes_under(&run).is_empty() && start.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        assert!(!processes_under(&run).is_empty(), "LIGGGHTS did not start");
+        // SAFETY: signals the child this test started.
+        unsafe {
+            libc::kill(pid, sig);
+        }
+        let o = wait_within(child, Duration::from_secs(20), name);
+        assert_eq!(o.code, Some(1), "{name}: {}", o.stderr);
+        assert!(o.stderr.contains("interrupted"), "{name}: {}", o.stderr);
+        std::thread::sleep(Duration::from_millis(200));
+        assert!(
+            processes_under(&run).is_empty(),
+            "{name}: a solver outlived calsim: {:?}",
+            processes_under(&run)
+        );
+        assert!(
+            !run.join("pore").exists(),
+            "{name}: the run went on to the pore stage"
+        );
+    }
+}
