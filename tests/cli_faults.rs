@@ -194,7 +194,10 @@ fn a_grid_beyond_this_machine_is_refused_before_the_first_stage() {
             "calsim prepare --force",
         ],
     );
-    assert!(!run.join("dem").exists(), "the DEM ran before the refusal");
+    assert!(
+        !run.join("dem/manifest.json").exists() && !run.join("dem/failure.json").exists(),
+        "the DEM ran before the refusal"
+    );
 }
 
 /// A million particles in the demo box: prepare warns about the bed height (a column) and

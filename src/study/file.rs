@@ -185,8 +185,13 @@ pub fn realisation_members(
 /// Read and expand a study file; every error (unknown preset, duplicate name,
 /// a bad override) names the file, the `[[case]]` and the field, before anything is written.
 pub fn load_study(path: &Path) -> Result<PlannedStudy> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Error::input(path, format!("cannot read the study file: {e}")))?;
+    let bytes = crate::io::user_file::read_user_file_limited(
+        path,
+        "study file",
+        crate::case::load::MAX_CASE_FILE_BYTES,
+    )?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| Error::input(path, "is not UTF-8 text: a study file is TOML"))?;
     let file: StudyFile = toml::from_str(&text).map_err(|e| {
         let line = e
             .span()

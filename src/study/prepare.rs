@@ -150,7 +150,15 @@ fn write_study(
 
 /// Is `path` a study file (rather than a case file)? Decided by its content.
 pub fn is_study_file(path: &Path) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|t| super::file::is_study_text(&t))
+    // Read as a case file is (a FIFO or a device is not read; `load_case` then says why).
+    crate::io::user_file::read_user_file_limited(
+        path,
+        "case file",
+        crate::case::load::MAX_CASE_FILE_BYTES,
+    )
+    .ok()
+    .and_then(|b| String::from_utf8(b).ok())
+    .is_some_and(|t| super::file::is_study_text(&t))
 }
 
 /// The member run directories of a study directory, in index order.
