@@ -469,6 +469,7 @@ fn read_raw(path: &Path, opts: &ImageOptions) -> Result<([usize; 3], Vec<bool>)>
         ));
     }
     let bytes = read_user_file(path, "image")?;
+    let n = shape[0] * shape[1] * shape[2];
     // Floats as f64 (exact for f32); integers only need "any byte nonzero".
     let float = |q: usize| -> Option<f64> {
         let b = &bytes[q * size..(q + 1) * size];
