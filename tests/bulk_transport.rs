@@ -61,7 +61,7 @@ fn unit_cell_k(c: f64, a: f64, n: usize, axis: Axis) -> f64 {
 fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
     let (c, a, n) = (0.216, 10e-6, 16);
     let packing = sc_bed(c, a, 4);
-    let grid = calsim::pore::voxelise(&packing, a / n as f64);
+    let grid = calsim::pore::voxelise(&packing, a / n as f64).unwrap();
     assert_eq!(grid.shape, [32, 32, 64]);
     // Lengths in lattice cells: a window of whole cells (one cell off each plate) and end
     // slabs one cell thick, since a periodic medium's layer fluxes and pressures vary within

@@ -205,7 +205,7 @@ fn a_grid_beyond_this_machine_is_refused_before_the_first_stage() {
 #[test]
 fn a_huge_count_warns_about_the_bed_height_and_the_dem_time() {
     let t = tempfile::tempdir().unwrap();
-    let case = demo_case(t.path(), "many.toml", &[("count = 30", "count = 1000000")]);
+    let case = demo_case(t.path(), "many.toml", &[("count = 90", "count = 1000000")]);
     let o = calsim(
         &["prepare", s(&case), "-o", s(&t.path().join("run"))],
         t.path(),
@@ -231,7 +231,7 @@ fn tiny_run(dir: &Path, name: &str) -> PathBuf {
     let case = demo_case(
         dir,
         &format!("{name}.toml"),
-        &[("count = 30", "count = 10")],
+        &[("count = 90", "count = 10")],
     );
     let run = dir.join(name);
     let o = calsim(&["prepare", s(&case), "-o", s(&run)], dir);
@@ -332,7 +332,7 @@ fn prepare_force_refuses_while_a_run_holds_the_lock() {
     let changed = demo_case(
         t.path(),
         "changed.toml",
-        &[("count = 30", "count = 10"), ("seed = 1", "seed = 2")],
+        &[("count = 90", "count = 10"), ("seed = 1", "seed = 2")],
     );
     let o = calsim(
         &["prepare", s(&changed), "-o", s(&run), "--force"],

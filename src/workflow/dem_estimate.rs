@@ -3,12 +3,12 @@
 //! run for hours, and for the ETA of the DEM progress bar.
 //!
 //! The bed height is the particles' solid volume over the box section at 45 % porosity (a
-//! loose random packing; the demo's 30 spheres give 31.7 µm for a measured 33.6 µm). The
-//! steps are the settling time — about twice the free fall of the inserted column under the
-//! settling gravity (the demo settles in 1.8 falls), at most `dem.max_settle_time_s` — plus
-//! the top plate's travel to the deepest degree at the engine's plate speed, over the time
+//! loose random packing). The steps are the settling time — about twice the free fall of the
+//! inserted column under the settling gravity, at most `dem.max_settle_time_s` — plus the top
+//! plate's travel to the deepest degree at the engine's plate speed, over the time
 //! step the native engine chooses ([`crate::dem::timestep::choose`]). The wall time is the
 //! sphere-steps over the native engine's throughput ([`NATIVE_SPHERE_STEPS_PER_S`]).
+//! docs/performance.md ("DEM throughput") compares the estimate with the demo's run.
 
 use crate::case::{Case, Shape};
 use crate::dem::DemParams;
@@ -169,15 +169,15 @@ pub fn format_duration(s: f64) -> String {
 mod tests {
     use super::*;
 
-    /// The demo's estimate is within a factor of two of its measured run (169141 steps at
-    /// 1.05e-9 s, 33.6 µm bed; dem.json of `calsim run --stop-after dem`, 2026-12-22).
+    /// The demo's estimate is within a factor of two of its measured run
+    /// (docs/performance.md, "DEM throughput").
     #[test]
     fn the_demo_estimate_is_near_its_run() {
         let case = crate::case::presets::preset_case("demo").unwrap();
         let e = DemEstimate::of_case(&case).unwrap();
         assert!((e.timestep_s / 1.054e-9 - 1.0).abs() < 0.05, "{e:?}");
-        assert!((e.bed_height_m / 33.6e-6 - 1.0).abs() < 0.2, "{e:?}");
-        let ratio = e.steps() / 169_141.0;
+        assert!((e.bed_height_m / 90.1e-6 - 1.0).abs() < 0.2, "{e:?}");
+        let ratio = e.steps() / 355_691.0;
         assert!((0.5..2.0).contains(&ratio), "{e:?} ratio {ratio}");
         assert!(e.warnings(&case, std::path::Path::new("c.toml")).is_empty());
     }

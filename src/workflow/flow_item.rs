@@ -261,7 +261,17 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
         return Ok(());
     };
     let h = item.grid.voxel_size_m;
-    let coarse = crate::pore::voxelise(packing, 2.0 * h);
+    // The estimate is an addition: a companion grid that cannot be built (too large, or a
+    // voxel size the checks refuse) is a note, and the item's numbers stand.
+    let coarse = match crate::pore::voxelise(packing, 2.0 * h) {
+        Ok(g) => g,
+        Err(e) => {
+            bulk.notes.push(format!(
+                "no resolution estimate: the coarse companion grid could not be built: {e}"
+            ));
+            return Ok(());
+        }
+    };
     let region = crate::pore::bulk::bulk_layers(&coarse, item.diameter_m, &case.pore.bulk_rule());
     if region.too_thin.is_some() || region.z_layers[1] <= region.z_layers[0] + 1 {
         bulk.notes
