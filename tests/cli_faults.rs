@@ -440,3 +440,67 @@ fn a_signal_during_an_external_solver_stops_it_and_the_run() {
         );
     }
 }
+
+/// An 8³ .npy image (u8, 1 = solid) with a solid slab across z at k = 0 and open pores
+/// above: it percolates along x and y.
+fn small_npy(dir: &Path) -> PathBuf {
+    let mut header = "{'descr': '|u1', 'fortran_order': False, 'shape': (8, 8, 8), }".to_string();
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    // C order, index (i, j, k) at (i * 8 + j) * 8 + k.
+    for i in 0..8 {
+        for j in 0..8 {
+            for k in 0..8 {
+                bytes.push(u8::from(k < 2 || (i == 3 && j == 3)));
+            }
+        }
+    }
+    let path = dir.join("small.npy");
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+/// A voxel size, viscosity or density whose SI scaling would over- or underflow is refused
+/// before the image is read (exit 2, naming the option and its range); physical values on the
+/// same image give a finite, positive permeability.
+#[test]
+fn transport_refuses_scales_whose_results_would_not_be_finite() {
+    let t = tempfile::tempdir().unwrap();
+    let npy = small_npy(t.path());
+    for (option, value, range) in [
+        ("--voxel-size", "1e300", "[1e-10, 1] m"),
+        ("--voxel-size", "1e-300", "[1e-10, 1] m"),
+        ("--density", "1e300", "[0.001, 1e5] kg/m³"),
+        ("--viscosity", "1e-300", "[1e-8, 1000] Pa·s"),
+    ] {
+        let mut args = vec!["transport", s(&npy), "--axes", "x", "--json"];
+        if option != "--voxel-size" {
+            args.extend(["--voxel-size", "1e-6"]);
+        }
+        args.extend([option, value]);
+        let o = calsim(&args, t.path());
+        assert_bad_input(&o, &[option, "is outside", range, "stay finite"]);
+        assert!(o.stdout.is_empty(), "{option} {value}: {}", o.stdout);
+    }
+    let o = calsim(
+        &[
+            "transport",
+            s(&npy),
+            "--axes",
+            "x",
+            "--json",
+            "--voxel-size",
+            "1e-6",
+        ],
+        t.path(),
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let k = v["directions"]["x"]["permeability_m2"].as_f64();
+    assert!(k.is_some_and(|k| k.is_finite() && k > 0.0), "{}", o.stdout);
+}

@@ -1,7 +1,8 @@
 //! Metrics on analytic fields through the public API: permeability of a
 //! constructed Poiseuille slit, unit tortuosity of straight flow, 1/cos θ for
 //! inclined uniform flow, streamline vs hydraulic tortuosity on a divergence-free
-//! MAC field with cross-flow, and a no-percolation direction in `transport_image`.
+//! MAC field with cross-flow, a no-percolation direction in `transport_image`, and a
+//! non-finite result failing its direction.
 
 use calsim::metrics::hydraulic::hydraulic_tortuosity;
 use calsim::metrics::permeability::darcy;
@@ -176,5 +177,39 @@ fn non_percolating_direction_gives_zero_without_a_solve() {
         "wall_s",
     ] {
         assert!(v["directions"]["x"].get(key).is_some(), "{key}");
+    }
+}
+
+/// A converged solve whose SI scaling overflows (voxel edge 1e300 m: h² is infinite) is a
+/// failure of the direction naming the ranges, not a NaN permeability beside
+/// `converged = true`; the same duct at 1 µm gives a finite permeability.
+#[test]
+fn a_non_finite_result_fails_the_direction() {
+    let solver = calsim::flow::NativeStokes::new(calsim::flow::StokesParams::default());
+    let opts = TransportOptions {
+        axes: vec![Axis::X],
+        ..TransportOptions::default()
+    };
+    let duct = |h: f64| {
+        let mut g = VoxelGrid::new_pore([6, 6, 6], h);
+        for k in 0..6 {
+            for j in 0..6 {
+                for i in 0..6 {
+                    let idx = g.index(i, j, k);
+                    g.solid[idx] = !(1..5).contains(&j) || !(1..5).contains(&k);
+                }
+            }
+        }
+        g
+    };
+    let ok = transport_image(&duct(1e-6), &opts, &solver, None).unwrap();
+    let k = ok.directions["x"].permeability_m2;
+    assert!(k.is_finite() && k > 0.0, "{k}");
+    for h in [1e300, 1e-300] {
+        let e = transport_image(&duct(h), &opts, &solver, None).unwrap_err();
+        let msg = e.to_string();
+        assert_eq!(e.exit_code(), 1, "{msg}");
+        assert!(msg.contains("the direction fails"), "{msg}");
+        assert!(msg.contains("voxel size [1e-10, 1] m"), "{msg}");
     }
 }

@@ -645,9 +645,15 @@ pub fn validate(case: &Case) -> Vec<Finding> {
             );
         }
     }
-    c.positive("flow.viscosity_pa_s", f.viscosity_pa_s, 1e3, " Pa·s");
-    c.positive("flow.density_kg_m3", f.density_kg_m3, 1e5, " kg/m³");
-    c.positive("flow.reynolds", f.reynolds, 10.0, "");
+    // Beyond these the SI scaling of the flow solve over- or underflows.
+    use crate::model::physical_range::{DENSITY_KG_M3, REYNOLDS, VISCOSITY_PA_S};
+    for (field, v, r) in [
+        ("flow.viscosity_pa_s", f.viscosity_pa_s, VISCOSITY_PA_S),
+        ("flow.density_kg_m3", f.density_kg_m3, DENSITY_KG_M3),
+        ("flow.reynolds", f.reynolds, REYNOLDS),
+    ] {
+        c.range(field, v, r.lo, r.hi, true, r.unit);
+    }
     if f.reynolds > 0.1 && f.reynolds <= 10.0 {
         c.warn("flow.reynolds", fmt_num(f.reynolds), "above 0.1 the flow is no longer creeping; Darcy permeability assumes Stokes flow (seed: 0.001)");
     }

@@ -175,6 +175,36 @@ fn check_settings(settings: &TransportSettings) -> Result<Vec<Axis>> {
             settings.voxel_size
         )));
     }
+    // Beyond these ranges the SI scaling of the solve over- or underflows and the results
+    // would be NaN or 0 from a converged solve (crate::model::physical_range).
+    use crate::model::physical_range::{DENSITY_KG_M3, VISCOSITY_PA_S, VOXEL_SIZE_M};
+    for (option, v, range, hint) in [
+        (
+            "--voxel-size",
+            settings.voxel_size,
+            VOXEL_SIZE_M,
+            "the voxel edge in metres, e.g. 1e-6 for 1 µm",
+        ),
+        (
+            "--viscosity",
+            settings.viscosity,
+            VISCOSITY_PA_S,
+            "the fluid's dynamic viscosity in Pa·s, e.g. 0.0032",
+        ),
+        (
+            "--density",
+            settings.density,
+            DENSITY_KG_M3,
+            "the fluid's density in kg/m³, e.g. 1300",
+        ),
+    ] {
+        if !range.contains(v) {
+            return Err(Error::Usage(format!(
+                "{option} {v:e} is outside {}, where the flow solve's SI results stay finite: give {hint}",
+                range.describe()
+            )));
+        }
+    }
     let mut axes = Vec::new();
     for a in &settings.axes {
         let axis = Axis::parse(a)

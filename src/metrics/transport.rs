@@ -21,6 +21,36 @@ use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+/// A solve of a percolating pore space must give a positive, finite permeability and a
+/// hydraulic tortuosity of at least 1 (Σ|u| ≥ Σu_axis cell by cell). Anything else — NaN,
+/// infinity, 0 from an underflow — is a failure of the direction, never a number in the
+/// table beside `converged = true`.
+fn check_physical(request: &FlowRequest<'_>, k: f64, th: f64) -> crate::Result<()> {
+    // Rounding of Σ|u| against Σu_axis on a straight duct stays far below this.
+    const TAU_FLOOR: f64 = 1.0 - 1e-9;
+    if k.is_finite() && k > 0.0 && th.is_finite() && th >= TAU_FLOOR {
+        return Ok(());
+    }
+    Err(crate::Error::Stage {
+        stage: "flow".into(),
+        message: format!(
+            "along {}: the pore space percolates, but the solve gave permeability {k:e} m² and hydraulic tortuosity {th} \
+             (a permeability must be positive and finite, a tortuosity at least 1): the direction fails; \
+             the SI scaling of the solve over- or underflows outside voxel size {}, viscosity {}, density {}, Reynolds {} \
+             (this solve: {:e} m, {:e} Pa·s, {:e} kg/m³, {:e})",
+            request.direction,
+            crate::model::physical_range::VOXEL_SIZE_M.describe(),
+            crate::model::physical_range::VISCOSITY_PA_S.describe(),
+            crate::model::physical_range::DENSITY_KG_M3.describe(),
+            crate::model::physical_range::REYNOLDS.describe(),
+            request.grid.voxel_size_m,
+            request.viscosity_pa_s,
+            request.density_kg_m3,
+            request.reynolds,
+        ),
+    })
+}
+
 /// The diffusive tortuosity factor of the fluid mask along an axis:
 /// `(τ_f, iterations, converged)`.
 pub type FactorFn<'a> = &'a dyn Fn(&VoxelGrid, &[bool], Axis) -> crate::Result<(f64, usize, bool)>;
@@ -212,8 +242,9 @@ pub fn transport_direction_on(
     };
     let (field, info) = solver.solve(&request)?;
     let k = darcy(&field);
-    let tr = tracer::streamline_tortuosity(&field, &opts.tracer);
     let th = hydraulic_tortuosity(&field);
+    check_physical(&request, k, th)?;
+    let tr = tracer::streamline_tortuosity(&field, &opts.tracer);
     let finite = |v: f64| v.is_finite().then_some(v);
     extra.insert("tortuosity_streamline_std".into(), json!(finite(tr.std)));
     extra.insert("streamline_seeds".into(), json!(tr.seeds));

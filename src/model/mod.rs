@@ -10,6 +10,8 @@
 //! - [`clump`]: the multi-sphere layout of an ellipsoid, shared by both DEM engines.
 //! - [`stage_record`]: the `manifest.json` / `failure.json` records of stage items.
 //! - [`memory`]: the memory a voxel grid needs and whether this machine has it.
+//! - [`physical_range`]: the voxel sizes, viscosities, densities and Reynolds numbers a flow
+//!   solve accepts (beyond them its SI scaling over- or underflows).
 //!
 //! SI units throughout.
 
@@ -20,6 +22,7 @@ pub mod flow_field;
 pub mod flow_solver;
 pub mod memory;
 pub mod packing;
+pub mod physical_range;
 pub mod pore_summary;
 pub mod stage_record;
 pub mod transport;
