@@ -504,3 +504,93 @@ fn transport_refuses_scales_whose_results_would_not_be_finite() {
     let k = v["directions"]["x"]["permeability_m2"].as_f64();
     assert!(k.is_some_and(|k| k.is_finite() && k > 0.0), "{}", o.stdout);
 }
+
+/// Output paths of the wrong kind, or under a file, are refused before any work (exit 2,
+/// naming the path and the fix): nothing is solved, unpacked or written first.
+#[test]
+fn output_paths_of_the_wrong_kind_are_refused_before_any_work() {
+    let t = tempfile::tempdir().unwrap();
+    let npy = small_npy(t.path());
+    let file = t.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let under_file = file.join("sub");
+    let run = tiny_run(t.path(), "out");
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![
+                "transport",
+                s(&npy),
+                "--voxel-size",
+                "1e-6",
+                "--vtk",
+                s(&file),
+            ],
+            vec!["--vtk", "exists and is not a directory"],
+        ),
+        (
+            vec![
+                "transport",
+                s(&npy),
+                "--voxel-size",
+                "1e-6",
+                "--vtk",
+                s(&under_file),
+            ],
+            vec!["--vtk", "a-file is not a directory"],
+        ),
+        (
+            vec!["prepare", "out.toml", "-o", s(&under_file)],
+            vec!["run directory", "a-file is not a directory"],
+        ),
+        (
+            vec!["collect", s(&run), "-o", s(&file)],
+            vec!["results directory", "exists and is not a directory"],
+        ),
+        (
+            vec!["archive", s(&run), "-o", t.path().to_str().unwrap()],
+            vec!["archive", "is a directory; give a file name"],
+        ),
+        (
+            vec!["archive", s(&run), "-o", s(&under_file)],
+            vec!["archive", "a-file is not a directory"],
+        ),
+        (
+            vec!["reproduce", "missing.tar.zst", "-o", s(&file)],
+            vec!["reproduce directory", "exists and is not a directory"],
+        ),
+        (
+            vec!["demo", "-o", s(&file)],
+            vec!["demo directory", "exists and is not a directory"],
+        ),
+    ];
+    for (args, needles) in &cases {
+        let o = calsim(args, t.path());
+        assert_bad_input(&o, needles);
+        assert!(o.stdout.is_empty(), "{args:?} did work first: {}", o.stdout);
+    }
+    assert!(!run.join("results").exists(), "collect wrote results");
+
+    // A directory this user cannot write in (the superuser writes anywhere: not checked).
+    // SAFETY: geteuid has no preconditions.
+    if unsafe { libc::geteuid() } == 0 {
+        eprintln!("skipping the unwritable-directory check: running as root");
+        return;
+    }
+    use std::os::unix::fs::PermissionsExt;
+    let locked = t.path().join("locked");
+    std::fs::create_dir(&locked).unwrap();
+    std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o555)).unwrap();
+    let o = calsim(
+        &["collect", s(&run), "-o", s(&locked.join("results"))],
+        t.path(),
+    );
+    std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o755)).unwrap();
+    assert_bad_input(
+        &o,
+        &[
+            "results directory",
+            "cannot write in",
+            "choose a writable directory",
+        ],
+    );
+}

@@ -198,6 +198,7 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
         }
         Command::Demo { out: dir, quiet } => {
             let root = dir.unwrap_or_else(|| PathBuf::from("runs/demo"));
+            crate::io::output_path::check_dir("demo directory", &root)?;
             let case_path = write_demo_case(&root)?;
             let p = prepare(&case_path, Some(&root.join("run")), true)?;
             let opts = RunOptions {

@@ -97,12 +97,7 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
     // Output paths before any work: a VTK directory that cannot be one would otherwise
     // fail only after the solves, losing their table.
     if let Some(dir) = &args.vtk {
-        if dir.exists() && !dir.is_dir() {
-            return Err(Error::Usage(format!(
-                "--vtk {}: exists and is not a directory; --vtk names a directory for the .vti/.vtp files",
-                dir.display()
-            )));
-        }
+        crate::io::output_path::check_dir("--vtk", dir)?;
         std::fs::create_dir_all(dir).map_err(|e| {
             Error::Usage(format!(
                 "--vtk {}: cannot create the directory: {e}",

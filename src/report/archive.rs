@@ -185,6 +185,7 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
     if !run_dir.join("case.resolved.toml").is_file() {
         return Err(Error::not_a_run_dir(run_dir, "no case.resolved.toml"));
     }
+    crate::io::output_path::check_file("archive", out, "run.tar.zst")?;
     // Never archive the archive itself (`-o` inside the run directory).
     let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
         .ok()

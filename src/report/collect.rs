@@ -53,6 +53,7 @@ pub fn collect(run_dirs: &[PathBuf], out_dir: Option<&Path>) -> Result<CollectIn
         .iter()
         .map(|d| RunData::load(d))
         .collect::<Result<_>>()?;
+    crate::io::output_path::check_dir("results directory", &out)?;
     std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
 
     let mut rows = Vec::new();

@@ -28,6 +28,7 @@ use std::path::Path;
 pub fn create_study_archive(dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveInfo> {
     let study = StudyDir::new(dir);
     let index = study.load()?;
+    crate::io::output_path::check_file("archive", out, "study.tar.zst")?;
     let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
         .ok()
         .and_then(|d| out.file_name().map(|n| d.join(n)));
@@ -172,6 +173,7 @@ pub fn reproduce_study(
 
 /// `calsim reproduce` on a study archive: unpack into `DIR/archived`, re-run into `DIR/rerun`.
 pub fn reproduce_study_archive(archive: &Path, dir: &Path) -> Result<ReproduceReport> {
+    crate::io::output_path::check_dir("reproduce directory", dir)?;
     let archived = dir.join("archived");
     let rerun = dir.join("rerun");
     for d in [&archived, &rerun] {

@@ -35,6 +35,7 @@ pub fn collect_study(study: &StudyDir) -> Result<StudyCollected> {
         inputs.push((m.clone(), info.results_csv));
     }
     let out = study.results();
+    crate::io::output_path::check_dir("results directory", &out)?;
     std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;
     let table = aggregate::read_members(&inputs)?;
     let results_csv = out.join("results.csv");

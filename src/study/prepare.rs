@@ -89,12 +89,7 @@ fn write_study(
     slurm: SlurmSettings,
     force: bool,
 ) -> Result<StudyPrepared> {
-    if root.exists() && !root.is_dir() {
-        return Err(Error::Usage(format!(
-            "{} exists and is not a directory",
-            root.display()
-        )));
-    }
+    crate::io::output_path::check_dir("study directory", root)?;
     if RunDir::new(root).is_prepared() {
         return Err(Error::Usage(format!(
             "{} is a single run directory, not a study directory: give the study another directory with -o",

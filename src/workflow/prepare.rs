@@ -69,11 +69,8 @@ pub fn prepare_case(
                 root.display()
             )));
         }
-    } else if root.exists() && !root.is_dir() {
-        return Err(Error::Usage(format!(
-            "{} exists and is not a directory",
-            root.display()
-        )));
+    } else {
+        crate::io::output_path::check_dir("run directory", &root)?;
     }
     std::fs::create_dir_all(&root).map_err(|e| Error::io(&root, e))?;
     let _lock = RunLock::acquire(&run_dir.lock())?;

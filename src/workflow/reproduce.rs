@@ -14,6 +14,7 @@ use std::path::Path;
 
 /// Unpack, re-run and compare.
 pub fn reproduce(archive: &Path, dir: &Path) -> Result<ReproduceReport> {
+    crate::io::output_path::check_dir("reproduce directory", dir)?;
     let archived = dir.join("archived");
     let rerun = dir.join("rerun");
     for d in [&archived, &rerun] {
