@@ -45,7 +45,9 @@ fn cell_native_calendering_lowers_capacity_at_3c() {
     let tmp = tempfile::tempdir().unwrap();
     // The stage item writes cell.json, which reads back identically.
     let item = tmp.path().join("cell/10");
-    let r10 = calsim::cell::run_item(&case, &inputs(10.0, 0.45, 4e-6), &item, tmp.path()).unwrap();
+    let r10 =
+        calsim::workflow::engines::run_cell(&case, &inputs(10.0, 0.45, 4e-6), &item, tmp.path())
+            .unwrap();
     assert_eq!(
         calsim::cell::read_result(&item.join("cell.json")).unwrap(),
         r10

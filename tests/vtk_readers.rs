@@ -318,7 +318,7 @@ fn fixture_streamlines(dir: &Path) -> (FlowField, PathBuf, usize) {
         transport_direction(&g, Axis::X, &TransportOptions::default(), &solver, None).unwrap();
     let f = field.unwrap();
     let path = dir.join("streamlines-0-x.vtp");
-    let n = calsim::io::vtk::write_field_streamlines(&f, 200, &path).unwrap();
+    let n = calsim::report::collect::write_field_streamlines(&f, 200, &path).unwrap();
     (f, path, n)
 }
 

@@ -8,7 +8,7 @@
 //! - [`pouch`]: the cell format (the default 10 A h pouch) and its two-node surface / mean thermal model.
 //! - [`native`]: the native DFN and SPMe ([`native::run`]).
 //! - [`table`]: `results/cell.csv` ([`write_cell_csv`]).
-//! - [`stage`]: one degree of the stage ([`run_item`] → `cell/<deg>/cell.json`), [`read_result`].
+//! - [`stage`]: the result file of one degree (`cell/<deg>/cell.json`: [`write_result`], [`read_result`]).
 //! - [`plots`]: the discharge / DoD / temperature figures ([`draw_cell_figures`]).
 //!
 //! The PyBaMM engine is [`crate::engine::pybamm`]; both produce [`crate::model::CellResult`].
@@ -23,5 +23,5 @@ pub mod table;
 
 pub use inputs::{CathodeBase, CellInputs};
 pub use plots::{draw_cell_figures, CellRun};
-pub use stage::{read_result, run_item, write_result};
+pub use stage::{read_result, write_result};
 pub use table::write_cell_csv;

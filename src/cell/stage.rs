@@ -1,38 +1,13 @@
-//! One item of the cell stage: run the chosen engine for one degree and write
-//! `RUNDIR/cell/<deg>/cell.json` (the workflow then writes the manifest).
+//! The result file of one cell-stage item, `RUNDIR/cell/<deg>/cell.json`: written
+//! once an engine has run (the choice of engine is the workflow's,
+//! `crate::workflow::engines::run_cell`), read back by `collect`.
 
-use super::inputs::CellInputs;
-use crate::case::cell::{CellCase, CellEngine};
 use crate::model::CellResult;
 use crate::{Error, Result};
 use std::path::Path;
 
 /// The result file of one degree.
 pub const CELL_JSON: &str = "cell.json";
-
-/// Run `case.engine` for `inputs` in `item_dir` (= `RUNDIR/cell/<deg>`; PyBaMM
-/// works in its `pybamm/` subdirectory, logs go to `log_dir/cell-<deg>.log`)
-/// and write `cell.json` atomically (temp file + rename). `engine = "none"` is a usage error.
-pub fn run_item(
-    case: &CellCase,
-    inputs: &CellInputs,
-    item_dir: &Path,
-    log_dir: &Path,
-) -> Result<CellResult> {
-    let result = match case.engine {
-        CellEngine::Native => super::native::run(case, inputs)?,
-        CellEngine::Pybamm => {
-            crate::engine::pybamm::run(case, inputs, &item_dir.join("pybamm"), log_dir)?
-        }
-        CellEngine::None => {
-            return Err(Error::Usage(
-                "cell.engine is \"none\": choose --cell native or --cell pybamm".into(),
-            ))
-        }
-    };
-    write_result(&result, &item_dir.join(CELL_JSON))?;
-    Ok(result)
-}
 
 /// Write a [`CellResult`] as pretty JSON, atomically.
 pub fn write_result(result: &CellResult, path: &Path) -> Result<()> {

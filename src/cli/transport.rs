@@ -135,7 +135,7 @@ pub fn transport(args: &TransportArgs) -> Result<TransportReport> {
                 if let (Some(dir), Some(f)) = (&args.vtk, field) {
                     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
                     crate::io::vtk::write_flow_vti(f, &dir.join(format!("flow-{axis}.vti")))?;
-                    crate::io::vtk::write_field_streamlines(
+                    crate::report::collect::write_field_streamlines(
                         f,
                         crate::report::collect::STREAMLINES_PER_FIELD,
                         &dir.join(format!("streamlines-{axis}.vtp")),

@@ -11,8 +11,7 @@
 //!   and the cell-centred `velocity_m_s` (mean of the two MAC faces per axis).
 //! - [`write_streamlines_vtp`]: traced streamlines ([`Streamline`]) as `.vtp`
 //!   poly-lines with point data `speed_m_s` and per-line `length_m`, `tortuosity`,
-//!   `weight`, `stalled`; [`write_field_streamlines`] traces a flux-weighted subset
-//!   of a field's streamlines and writes them in one call.
+//!   `weight`, `stalled`.
 //! - [`write_pvd`]: a `.pvd` collection whose time value is the calendering degree;
 //!   [`read_pvd`] and [`append_pvd`] read one back and add data sets to it.
 //!
@@ -20,8 +19,7 @@
 //! `vtkio` stores origin and spacing as f32 (7 significant digits: enough for
 //! voxel sizes of micrometres in boxes of millimetres).
 
-use crate::metrics::tracer::{trace_streamlines, Streamline, TracerParams};
-use crate::model::{FlowField, Packing};
+use crate::model::{FlowField, Packing, Streamline};
 use crate::{Error, Result};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -282,17 +280,6 @@ pub fn write_streamlines_vtp(lines: &[Streamline], path: &Path) -> Result<()> {
         ..PolyDataPiece::default()
     };
     export(vtk_file("calsim streamlines", DataSet::inline(piece)), path)
-}
-
-/// Trace at most `max_lines` flux-weighted streamlines of `field`
-/// ([`crate::metrics::tracer::trace_streamlines`], default tracer settings) and write
-/// them with [`write_streamlines_vtp`]; returns the number of lines written.
-/// This is the one call a caller with a solved field needs (e.g. 200 lines per
-/// direction next to `flow-<deg>-<dir>.vti`).
-pub fn write_field_streamlines(field: &FlowField, max_lines: usize, path: &Path) -> Result<usize> {
-    let lines = trace_streamlines(field, &TracerParams::default(), max_lines);
-    write_streamlines_vtp(&lines, path)?;
-    Ok(lines.len())
 }
 
 /// One data set of a `.pvd` collection.

@@ -21,11 +21,13 @@
 //! [`TracerInfo::stalled_fraction`].
 //!
 //! [`trace_streamlines`] returns the traced paths themselves (points, speed,
-//! length, tortuosity) for a flux-weighted subset of the same seeds, for
-//! visualisation (`crate::io::vtk::write_streamlines_vtp`).
+//! length, tortuosity: [`Streamline`]) for a flux-weighted subset of the same seeds,
+//! for visualisation (`crate::io::vtk::write_streamlines_vtp`).
 
 use super::hydraulic::porous_layers;
 use crate::model::FlowField;
+/// The traced path type lives with the other shared data (the VTK writer reads it).
+pub use crate::model::Streamline;
 use rayon::prelude::*;
 
 /// Tracer settings.
@@ -67,28 +69,6 @@ struct Seed {
     cell: [usize; 3],
     s: [f64; 3],
     weight: f64,
-}
-
-/// One traced streamline, in the field's frame (metres from the low corner of the
-/// solve grid, reservoirs included; coordinates are unwrapped across periodic
-/// boundaries, so a line that crossed a periodic side continues outside the box).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Streamline {
-    /// Points along the exact (Pollock) trajectory: the seed, then
-    /// [`TracerParams::samples_per_cell`] points per cell crossed.
-    pub points_m: Vec<[f64; 3]>,
-    /// Velocity magnitude (m/s) of the MAC interpolation at each point.
-    pub speed_m_s: Vec<f64>,
-    /// Flux of the seed's face (m/s); the subset is drawn flux-weighted, so this is
-    /// informational.
-    pub weight: f64,
-    /// Arc length (m).
-    pub length_m: f64,
-    /// Arc length over the porous length L_0 (seed eq. 21 for this one line); NaN
-    /// when the line stalled.
-    pub tortuosity: f64,
-    /// True when the particle stalled before travelling L_0 (the path so far is kept).
-    pub stalled: bool,
 }
 
 /// The seeds of [`streamline_tortuosity`] and the tracer that follows them; with a z `window`

@@ -6,6 +6,8 @@
 //! - [`bulk_region`]: [`BulkRegion`] — the interior layers of a bed where bulk numbers are measured.
 //! - [`flow_field`]: [`FlowField`] — a solved Stokes field on the voxel grid (face velocities).
 //! - [`transport`]: per-direction transport results ([`DirectionTransport`], [`TransportReport`]).
+//! - [`streamline`]: [`Streamline`] — one traced path through a flow field.
+//! - [`degree`]: [`format_degree`] — a calendering degree as written in paths and item names.
 //! - [`cell_result`]: [`CellResult`] — one discharge of the cell model at one degree.
 //! - [`clump`]: the multi-sphere layout of an ellipsoid, shared by both DEM engines.
 //! - [`stage_record`]: the `manifest.json` / `failure.json` records of stage items.
@@ -18,6 +20,7 @@
 pub mod bulk_region;
 pub mod cell_result;
 pub mod clump;
+pub mod degree;
 pub mod flow_field;
 pub mod flow_solver;
 pub mod memory;
@@ -25,16 +28,19 @@ pub mod packing;
 pub mod physical_range;
 pub mod pore_summary;
 pub mod stage_record;
+pub mod streamline;
 pub mod transport;
 pub mod voxel;
 
 pub use bulk_region::BulkRegion;
 pub use cell_result::{CathodeUsed, CellResult, ThermalUsed};
 pub use clump::{ClumpLayout, SubSphere};
+pub use degree::format_degree;
 pub use flow_field::{FlowBoundary, FlowField};
 pub use flow_solver::{BoundaryKind, FlowRequest, FlowSolveInfo, FlowSolver};
 pub use packing::{Body, Packing, Sphere};
 pub use pore_summary::PoreSummary;
+pub use streamline::Streamline;
 pub use transport::{BulkTransport, DirectionTransport, TransportReport};
 pub use voxel::VoxelGrid;
 

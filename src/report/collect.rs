@@ -186,6 +186,20 @@ const PART_STREAMLINES_X: usize = 6;
 /// small enough that the `.vtp` stays a few hundred kB).
 pub const STREAMLINES_PER_FIELD: usize = 200;
 
+/// Trace at most `max_lines` flux-weighted streamlines of `field`
+/// ([`crate::metrics::tracer::trace_streamlines`], default tracer settings) and write
+/// them with [`vtk::write_streamlines_vtp`]; returns the number of lines written.
+/// This is the one call a caller with a solved field needs (e.g.
+/// [`STREAMLINES_PER_FIELD`] lines per direction next to `flow-<deg>-<dir>.vti`).
+/// It lives here, above both the tracer and the VTK writer, so that neither
+/// of those needs the other.
+pub fn write_field_streamlines(field: &FlowField, max_lines: usize, path: &Path) -> Result<usize> {
+    use crate::metrics::tracer::{trace_streamlines, TracerParams};
+    let lines = trace_streamlines(field, &TracerParams::default(), max_lines);
+    vtk::write_streamlines_vtp(&lines, path)?;
+    Ok(lines.len())
+}
+
 /// The files [`write_vtk`] has written so far and their `.pvd` entries.
 struct VtkFiles<'a> {
     dir: &'a Path,
@@ -229,7 +243,9 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
             })?;
         }
         if let (Some(npy), Some(ps)) = (&d.solid_npy, &d.pore) {
-            let grid = crate::workflow::engines::read_solid_npy(npy, ps.voxel_size_m)?;
+            // The mask's own voxel size is not in the .npy; the pore summary holds it.
+            let mut grid = crate::io::image::read_image(npy, &Default::default())?;
+            grid.voxel_size_m = ps.voxel_size_m;
             let mask: Vec<u8> = grid.solid.iter().map(|&b| u8::from(b)).collect();
             // The pore image covers the bed from the bottom plate upwards.
             let origin = [
@@ -255,7 +271,7 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
                 t,
                 PART_STREAMLINES_X + axis.index(),
                 format!("streamlines-{label}-{a}.vtp"),
-                |f| vtk::write_field_streamlines(&field, STREAMLINES_PER_FIELD, f).map(|_| ()),
+                |f| write_field_streamlines(&field, STREAMLINES_PER_FIELD, f).map(|_| ()),
             )?;
         }
     }

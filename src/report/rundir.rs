@@ -9,7 +9,7 @@
 //! case it is listed as missing.
 
 use crate::model::stage_record::{Failure, Manifest, FAILURE, MANIFEST};
-use crate::model::{Axis, CellResult, DirectionTransport, Packing, PoreSummary};
+use crate::model::{format_degree, Axis, CellResult, DirectionTransport, Packing, PoreSummary};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -74,11 +74,6 @@ pub struct RunData {
     pub failures: Vec<Failure>,
     /// Human-readable list of what is not finished ("flow 20/z", ...).
     pub missing: Vec<String>,
-}
-
-/// The label the workflow uses for a degree in paths ("10", "12.5").
-pub fn degree_label(degree_pct: f64) -> String {
-    crate::workflow::rundir::format_degree(degree_pct)
 }
 
 fn read_text(path: &Path) -> Result<String> {
@@ -249,7 +244,7 @@ impl RunData {
         // Degrees: from the case and from what is on disk.
         let mut labels: BTreeMap<String, f64> = BTreeMap::new();
         for d in &expected_degrees {
-            labels.insert(degree_label(*d), *d);
+            labels.insert(format_degree(*d), *d);
         }
         for (l, v) in packing_files(&dir.join("dem"))
             .into_iter()
@@ -394,13 +389,6 @@ fn collect_failure(path: &Path, out: &mut Vec<Failure>) -> Result<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn labels_match_the_workflow_spelling() {
-        assert_eq!(degree_label(0.0), "0");
-        assert_eq!(degree_label(10.0), "10");
-        assert_eq!(degree_label(12.5), "12.5");
-    }
 
     #[test]
     fn missing_dir_is_an_input_error() {

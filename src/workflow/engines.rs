@@ -292,6 +292,30 @@ pub fn read_solid_npy(path: &std::path::Path, voxel_size_m: f64) -> Result<Voxel
     Ok(grid)
 }
 
+/// Run the cell model with `case.engine` for one degree in `item_dir` (= `RUNDIR/cell/<deg>`;
+/// PyBaMM works in its `pybamm/` subdirectory, logs go to `log_dir/cell-<deg>.log`) and
+/// write `cell.json` atomically. `engine = "none"` is a usage error.
+pub fn run_cell(
+    case: &crate::case::cell::CellCase,
+    inputs: &crate::cell::CellInputs,
+    item_dir: &std::path::Path,
+    log_dir: &std::path::Path,
+) -> Result<crate::model::CellResult> {
+    let result = match case.engine {
+        CellEngine::Native => crate::cell::native::run(case, inputs)?,
+        CellEngine::Pybamm => {
+            crate::engine::pybamm::run(case, inputs, &item_dir.join("pybamm"), log_dir)?
+        }
+        CellEngine::None => {
+            return Err(crate::Error::Usage(
+                "cell.engine is \"none\": choose --cell native or --cell pybamm".into(),
+            ))
+        }
+    };
+    crate::cell::write_result(&result, &item_dir.join(crate::cell::stage::CELL_JSON))?;
+    Ok(result)
+}
+
 /// Particle radius the cell model uses: half the Sauter mean diameter for
 /// spheres; for ellipsoids the radius of the sphere of equal volume.
 pub fn cell_particle_radius_m(case: &Case) -> f64 {

@@ -539,7 +539,7 @@ fn run_cell_stage(
                 ..case.cell.clone()
             };
             // Writes cell.json (and, for PyBaMM, its script and output in pybamm/).
-            crate::cell::run_item(&cell_case, &cell_inputs, &dir, &run_dir.logs())?;
+            engines::run_cell(&cell_case, &cell_inputs, &dir, &run_dir.logs())?;
             let version = match engine {
                 CellEngine::Pybamm => "PyBaMM".to_string(),
                 _ => format!("calsim {}", crate::VERSION),

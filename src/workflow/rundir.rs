@@ -9,14 +9,9 @@ pub struct RunDir {
     pub root: PathBuf,
 }
 
-/// A degree as it appears in paths and item names: `10` for 10.0, `12.5` for 12.5.
-pub fn format_degree(d: f64) -> String {
-    if d.fract() == 0.0 && d.abs() < 1e15 {
-        format!("{}", d as i64)
-    } else {
-        format!("{d}")
-    }
-}
+/// A degree as it appears in paths and item names (its home is the model, which every
+/// stage may use).
+pub use crate::model::format_degree;
 
 impl RunDir {
     pub fn new(root: impl Into<PathBuf>) -> Self {
@@ -87,10 +82,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn degrees_format_without_trailing_zeros() {
-        assert_eq!(format_degree(0.0), "0");
-        assert_eq!(format_degree(30.0), "30");
-        assert_eq!(format_degree(12.5), "12.5");
+    fn degrees_name_their_directories() {
         let r = RunDir::new("/r");
         assert_eq!(r.flow(10.0, Axis::Z), PathBuf::from("/r/flow/10/z"));
         assert_eq!(r.packing(20.0), PathBuf::from("/r/dem/packing-20.json"));

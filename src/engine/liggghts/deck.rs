@@ -74,7 +74,7 @@ pub fn num(x: f64) -> String {
 
 /// Degree as written in file names (`10`, `12.5`).
 pub fn degree_label(d: f64) -> String {
-    crate::workflow::rundir::format_degree(d)
+    crate::model::format_degree(d)
 }
 
 /// A 3×3 per-type-pair matrix for types 1 (particle), 2 (bottom), 3 (top).

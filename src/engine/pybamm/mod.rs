@@ -33,7 +33,7 @@ pub const OUTPUT: &str = "cell_pybamm.json";
 
 /// Degree as a directory / log name: "10", "12.5" (the run directory's own label).
 pub fn degree_label(degree_pct: f64) -> String {
-    crate::workflow::rundir::format_degree(degree_pct)
+    crate::model::format_degree(degree_pct)
 }
 
 /// The configuration the script embeds (everything it needs, nothing else).
