@@ -594,3 +594,78 @@ fn output_paths_of_the_wrong_kind_are_refused_before_any_work() {
         ],
     );
 }
+
+/// `prepare --force` with a changed seed on a finished run: `status` calls the old items
+/// stale (with the changed input), `collect` shows none of their numbers and says why, and
+/// after `run` both agree with it again (status and run compute the same inputs).
+#[test]
+fn status_and_collect_call_results_of_other_inputs_stale() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "stale");
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let state = |stage: &str| -> Vec<String> {
+        let o = calsim(&["status", s(&run), "--json"], t.path());
+        assert_eq!(o.code, Some(0), "{}", o.stderr);
+        let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+        v.as_array()
+            .unwrap()
+            .iter()
+            .filter(|i| i["stage"] == stage)
+            .map(|i| i["state"].as_str().unwrap().to_string())
+            .collect()
+    };
+    // The porosity column of collect's row at 0 % ("–" when not shown), and its output.
+    let porosity_at_0 = || {
+        let o = calsim(&["collect", s(&run)], t.path());
+        assert_eq!(o.code, Some(0), "{}", o.stderr);
+        let cell = o
+            .stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with("0 "))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .unwrap_or_default()
+            .to_string();
+        (cell, o.stdout)
+    };
+    assert_eq!(state("dem"), ["done"]);
+    assert!(state("pore").iter().all(|s| s == "done"));
+    let (cell, out) = porosity_at_0();
+    assert!(cell.parse::<f64>().is_ok_and(|p| p > 0.0), "{out}");
+
+    let changed = demo_case(
+        t.path(),
+        "reseeded.toml",
+        &[("count = 90", "count = 10"), ("seed = 1", "seed = 2")],
+    );
+    let o = calsim(
+        &["prepare", s(&changed), "-o", s(&run), "--force"],
+        t.path(),
+    );
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(state("dem"), ["stale"]);
+    assert!(
+        state("pore").iter().all(|s| s == "stale"),
+        "{:?}",
+        state("pore")
+    );
+    let o = calsim(&["status", s(&run)], t.path());
+    assert!(
+        o.stdout
+            .contains("its inputs changed since it ran (case.dem)"),
+        "{}",
+        o.stdout
+    );
+    let (cell, out) = porosity_at_0();
+    assert_eq!(cell, "–", "collect still shows the old porosity: {out}");
+    assert!(out.contains("dem: stale"), "{out}");
+
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(state("dem"), ["done"]);
+    assert!(
+        state("pore").iter().all(|s| s == "done"),
+        "{:?}",
+        state("pore")
+    );
+}

@@ -213,7 +213,8 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             Ok(0)
         }
         Command::Collect { run_dirs, out: dir } => {
-            let info = crate::report::collect(&run_dirs, dir.as_deref())?;
+            let info =
+                crate::report::collect::collect_current(&run_dirs, dir.as_deref(), &stale_items)?;
             print_collect(&info, out)?;
             Ok(0)
         }
@@ -354,6 +355,16 @@ pub fn execute(command: Command, out: &mut dyn Write, err: &mut dyn Write) -> Re
             Ok(0)
         }
     }
+}
+
+/// The stale items of a run directory as `calsim status` finds them (none without a
+/// resolved case: the report then collects what is there and says the case is missing).
+pub(crate) fn stale_items(dir: &Path) -> Result<Vec<(PathBuf, String)>> {
+    let rd = RunDir::new(dir);
+    if !rd.resolved_case().is_file() {
+        return Ok(Vec::new());
+    }
+    status::stale_dirs(&rd)
 }
 
 /// Write the demo preset as `DIR/case.toml` (fully commented).

@@ -35,6 +35,21 @@ pub struct CollectInfo {
 
 /// Collect `run_dirs` (see the module doc).
 pub fn collect(run_dirs: &[PathBuf], out_dir: Option<&Path>) -> Result<CollectInfo> {
+    collect_current(run_dirs, out_dir, &|_| Ok(Vec::new()))
+}
+
+/// The stale items of a run directory (item directory, reason): finished items whose
+/// inputs changed since they ran. The workflow knows what an item's inputs are; the
+/// report is told.
+pub type StaleItems<'a> = &'a dyn Fn(&Path) -> Result<Vec<(PathBuf, String)>>;
+
+/// [`collect`], leaving out what `stale` names for each run directory: those items count as
+/// not finished (with the reason) instead of showing numbers of other inputs.
+pub fn collect_current(
+    run_dirs: &[PathBuf],
+    out_dir: Option<&Path>,
+    stale: StaleItems<'_>,
+) -> Result<CollectInfo> {
     if run_dirs.is_empty() {
         return Err(Error::Usage(
             "collect needs at least one run directory".into(),
@@ -51,7 +66,11 @@ pub fn collect(run_dirs: &[PathBuf], out_dir: Option<&Path>) -> Result<CollectIn
     };
     let runs: Vec<RunData> = run_dirs
         .iter()
-        .map(|d| RunData::load(d))
+        .map(|d| {
+            let mut run = RunData::load(d)?;
+            run.drop_stale(&stale(d)?);
+            Ok(run)
+        })
         .collect::<Result<_>>()?;
     crate::io::output_path::check_dir("results directory", &out)?;
     std::fs::create_dir_all(&out).map_err(|e| Error::io(&out, e))?;

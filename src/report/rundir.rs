@@ -364,6 +364,49 @@ impl RunData {
         Ok(run)
     }
 
+    /// Forget what the items in `stale` (item directory, reason) left: their inputs changed
+    /// since they ran, so their numbers are not this run's. Each reason joins `missing`.
+    pub fn drop_stale(&mut self, stale: &[(PathBuf, String)]) {
+        if stale.is_empty() {
+            return;
+        }
+        let is_stale = |d: &Path| stale.iter().any(|(s, _)| s == d);
+        if is_stale(&self.dir.join("dem")) {
+            self.dem_manifest = None;
+            self.dem_info = None;
+            self.pressure.clear();
+            for d in &mut self.degrees {
+                d.packing = None;
+            }
+        }
+        for d in &mut self.degrees {
+            if is_stale(&self.dir.join("pore").join(&d.label)) {
+                d.pore_manifest = None;
+                d.pore = None;
+                d.solid_npy = None;
+            }
+            for (axis, dd) in d.flow.iter_mut() {
+                if is_stale(&self.dir.join("flow").join(&d.label).join(axis.name())) {
+                    *dd = DirectionData::default();
+                }
+            }
+            if is_stale(&self.dir.join("cell").join(&d.label)) {
+                d.cell = None;
+            }
+        }
+        let kept = |m: &Manifest| {
+            let dir = match (m.stage.as_str(), m.item.as_str()) {
+                ("dem", _) => self.dir.join("dem"),
+                (stage, item) => self.dir.join(stage).join(item),
+            };
+            !is_stale(&dir)
+        };
+        let manifests: Vec<Manifest> = self.manifests.iter().filter(|m| kept(m)).cloned().collect();
+        self.manifests = manifests;
+        self.missing
+            .extend(stale.iter().map(|(_, reason)| reason.clone()));
+    }
+
     /// The DEM engine name (manifest first, then the packings).
     pub fn dem_engine(&self) -> Option<String> {
         if let Some(m) = &self.dem_manifest {

@@ -30,7 +30,12 @@ pub fn collect_study(study: &StudyDir) -> Result<StudyCollected> {
     let mut missing = Vec::new();
     for m in &index.members {
         let rd = study.member(m);
-        let info = crate::report::collect(std::slice::from_ref(&rd.root), None)?;
+        // Members' stale items count as not finished, as in `calsim collect`.
+        let stale = |d: &std::path::Path| {
+            crate::workflow::status::stale_dirs(&crate::workflow::RunDir::new(d))
+        };
+        let info =
+            crate::report::collect::collect_current(std::slice::from_ref(&rd.root), None, &stale)?;
         missing.push((m.dir.clone(), info.missing.clone()));
         inputs.push((m.clone(), info.results_csv));
     }

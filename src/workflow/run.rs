@@ -309,7 +309,12 @@ fn for_each_item<T: Sync, R: Send>(
         .collect()
 }
 
-fn pore_inputs(run_dir: &RunDir, case: &Case, degree: f64) -> Result<BTreeMap<String, String>> {
+/// The inputs of a pore item (its manifest's `inputs` when current).
+pub(crate) fn pore_inputs(
+    run_dir: &RunDir,
+    case: &Case,
+    degree: f64,
+) -> Result<BTreeMap<String, String>> {
     let mut m = BTreeMap::new();
     m.insert("packing".into(), hash_file(&run_dir.packing(degree))?);
     m.insert(
@@ -404,6 +409,56 @@ fn tally(
     }
 }
 
+/// The inputs of a flow item of degree `deg` (any direction): its manifest's `inputs`
+/// when current.
+pub(crate) fn flow_inputs(
+    run_dir: &RunDir,
+    case: &Case,
+    deg: f64,
+) -> Result<BTreeMap<String, String>> {
+    let mut flow_case = case.flow.clone();
+    flow_case.engine = FlowEngine::Native; // recorded separately
+    let mut inputs = BTreeMap::new();
+    inputs.insert(
+        "solid".to_string(),
+        hash_file(&run_dir.pore(deg).join("solid.npy"))?,
+    );
+    inputs.insert("case.flow".to_string(), hash_json(&flow_case));
+    // The packing gives the bed's true height, the coarse companion grid and (with
+    // sub-voxel walls) the surfaces: it is an input.
+    inputs.insert("packing".to_string(), hash_file(&run_dir.packing(deg))?);
+    Ok(inputs)
+}
+
+/// The inputs of the cell item of degree `deg` (its manifest's `inputs` when current).
+pub(crate) fn cell_inputs(
+    run_dir: &RunDir,
+    case: &Case,
+    deg: f64,
+) -> Result<BTreeMap<String, String>> {
+    let first = case.calendering.degrees_pct.first().copied().unwrap_or(deg);
+    let radius = engines::cell_particle_radius_m(case);
+    let mut inputs = BTreeMap::new();
+    inputs.insert(
+        "pore".to_string(),
+        hash_file(&run_dir.pore(deg).join("pore.json"))?,
+    );
+    inputs.insert(
+        "pore_uncalendered".to_string(),
+        hash_file(&run_dir.pore(first).join("pore.json"))?,
+    );
+    inputs.insert(
+        "transport".to_string(),
+        hash_file(
+            &run_dir
+                .flow(deg, case.cell.direction)
+                .join("transport.json"),
+        )?,
+    );
+    inputs.insert("case.cell".to_string(), hash_json(&(&case.cell, radius)));
+    Ok(inputs)
+}
+
 fn run_flow_stage(
     run_dir: &RunDir,
     case: &Case,
@@ -419,9 +474,6 @@ fn run_flow_stage(
         .iter()
         .flat_map(|d| case.flow.directions.iter().map(move |a| (*d, *a)))
         .collect();
-    let mut flow_case = case.flow.clone();
-    flow_case.engine = FlowEngine::Native; // recorded separately
-    let flow_hash = hash_json(&flow_case);
     let bar = StageBar::new(opts.quiet, &format!("flow ({name})"), items.len() as u64);
     let outcomes = for_each_item(&items, opts.jobs, |&(deg, axis), threads| -> Result<bool> {
         let dir = run_dir.flow(deg, axis);
@@ -433,12 +485,7 @@ fn run_flow_stage(
                 format!("{item}: the pore stage has not finished for this degree"),
             ));
         }
-        let mut inputs = BTreeMap::new();
-        inputs.insert("solid".to_string(), hash_file(&solid)?);
-        inputs.insert("case.flow".to_string(), flow_hash.clone());
-        // The packing gives the bed's true height, the coarse companion grid and (with
-        // sub-voxel walls) the surfaces: it is an input.
-        inputs.insert("packing".to_string(), hash_file(&run_dir.packing(deg))?);
+        let inputs = flow_inputs(run_dir, case, deg)?;
         let packing: Packing = read_json(&run_dir.packing(deg))?;
         if !opts.force && is_current(&dir, name, &inputs) && dir.join("transport.json").is_file() {
             bar.inc(&item);
@@ -517,11 +564,7 @@ fn run_cell_stage(
                 ));
             }
         }
-        let mut inputs = BTreeMap::new();
-        inputs.insert("pore".to_string(), hash_file(&pore_path)?);
-        inputs.insert("pore_uncalendered".to_string(), hash_file(&base_path)?);
-        inputs.insert("transport".to_string(), hash_file(&flow_path)?);
-        inputs.insert("case.cell".to_string(), hash_json(&(&case.cell, radius)));
+        let inputs = cell_inputs(run_dir, case, deg)?;
         if !opts.force && is_current(&dir, name, &inputs) && dir.join("cell.json").is_file() {
             bar.inc(&item);
             return Ok(false);
