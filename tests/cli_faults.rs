@@ -669,3 +669,84 @@ fn status_and_collect_call_results_of_other_inputs_stale() {
         state("pore")
     );
 }
+
+/// `calsim verify` on an archive with members added after it was written — a symbolic
+/// link out of the tree, a hard link, a FIFO, a file not in the hash list — names each and
+/// exits 3; a directory member is fine; the untouched archive verifies.
+#[test]
+fn verify_rejects_members_that_are_not_listed_files() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "arch");
+    let good = t.path().join("good.tar.zst");
+    let o = calsim(&["archive", s(&run), "-o", s(&good)], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let o = calsim(&["verify", s(&good)], t.path());
+    assert_eq!(o.code, Some(0), "{} {}", o.stdout, o.stderr);
+
+    // Copy every member, then add the foreign ones.
+    let bad = t.path().join("bad.tar.zst");
+    let dec = zstd::stream::read::Decoder::new(std::fs::File::open(&good).unwrap()).unwrap();
+    let mut src = tar::Archive::new(dec);
+    let enc = zstd::stream::write::Encoder::new(std::fs::File::create(&bad).unwrap(), 3).unwrap();
+    let mut b = tar::Builder::new(enc);
+    for e in src.entries().unwrap() {
+        let mut e = e.unwrap();
+        let mut h = e.header().clone();
+        let p = e.path().unwrap().into_owned();
+        let mut data = Vec::new();
+        e.read_to_end(&mut data).unwrap();
+        b.append_data(&mut h, p, &data[..]).unwrap();
+    }
+    let mut add = |kind: tar::EntryType, path: &str, link: Option<&str>, data: &[u8]| {
+        let mut h = tar::Header::new_gnu();
+        h.set_entry_type(kind);
+        h.set_size(data.len() as u64);
+        h.set_mode(0o644);
+        if let Some(l) = link {
+            h.set_link_name(l).unwrap();
+        }
+        b.append_data(&mut h, path, data).unwrap();
+    };
+    add(tar::EntryType::Directory, "extra-dir/", None, b"");
+    add(
+        tar::EntryType::Symlink,
+        "dem/passwd",
+        Some("../../../etc/passwd"),
+        b"",
+    );
+    add(
+        tar::EntryType::Link,
+        "dem/hard",
+        Some("case.resolved.toml"),
+        b"",
+    );
+    add(tar::EntryType::Fifo, "dem/pipe", None, b"");
+    add(
+        tar::EntryType::Regular,
+        "dem/extra.txt",
+        None,
+        b"not listed",
+    );
+    b.into_inner().unwrap().finish().unwrap();
+
+    let o = calsim(&["verify", s(&bad)], t.path());
+    assert_eq!(o.code, Some(3), "{} {}", o.stdout, o.stderr);
+    let all = format!("{}{}", o.stdout, o.stderr);
+    for needle in [
+        "dem/passwd: a symbolic link to ../../../etc/passwd, not a regular file or directory",
+        "dem/hard: a hard link to case.resolved.toml",
+        "dem/pipe: a FIFO",
+        "dem/extra.txt: not listed in hashes.json",
+    ] {
+        assert!(all.contains(needle), "{needle:?} missing: {all}");
+    }
+    assert!(
+        !all.contains("extra-dir"),
+        "a directory member is not a problem: {all}"
+    );
+    // reproduce verifies first: nothing is unpacked.
+    let out = t.path().join("repro");
+    let o = calsim(&["reproduce", s(&bad), "-o", s(&out)], t.path());
+    assert_eq!(o.code, Some(3), "{}", o.stderr);
+    assert!(!out.join("archived/dem/passwd").exists());
+}

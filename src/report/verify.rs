@@ -2,7 +2,8 @@
 //!
 //! [`inspect`] reads the whole archive once, hashing every entry, and returns
 //! a [`VerifyReport`] naming each file that differs (size or blake3), is
-//! missing, or is in the archive but not listed. [`verify`] turns any problem
+//! missing, or is in the archive but not listed, and each member that is not a regular
+//! file or directory (a link, a FIFO, a device: calsim never writes those). [`verify`] turns any problem
 //! into [`Error::Mismatch`] (exit 3). An unreadable, truncated or non-calsim
 //! archive, or one of another schema, is [`Error::Input`] (exit 2).
 
@@ -17,7 +18,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileProblem {
     pub path: String,
-    /// "differs", "missing" or "not listed".
+    /// "differs", "missing", "not listed" or what a member that is not a regular file is.
     pub problem: String,
     pub expected: Option<FileHash>,
     pub found: Option<FileHash>,
@@ -72,10 +73,13 @@ pub fn inspect(archive: &Path) -> Result<VerifyReport> {
     let mut found: BTreeMap<String, FileHash> = BTreeMap::new();
     let mut hashes_json: Option<Vec<u8>> = None;
     let mut b3sums: Option<Vec<u8>> = None;
+    let mut problems = Vec::new();
     let entries = tar.entries().map_err(|e| unreadable(archive, e))?;
     for entry in entries {
         let mut entry = entry.map_err(|e| unreadable(archive, e))?;
-        if !entry.header().entry_type().is_file() {
+        let kind = entry.header().entry_type();
+        // A pax global header is metadata for the entries, not a member.
+        if kind.is_dir() || kind.is_pax_global_extensions() {
             continue;
         }
         let path = entry
@@ -83,6 +87,20 @@ pub fn inspect(archive: &Path) -> Result<VerifyReport> {
             .map_err(|e| unreadable(archive, e))?
             .to_string_lossy()
             .replace('\\', "/");
+        if !kind.is_file() {
+            // calsim writes only regular files (and directories): anything else was added
+            // after, and unpacking it could point outside the run directory.
+            problems.push(FileProblem {
+                path,
+                problem: format!(
+                    "{}, not a regular file or directory (calsim archives hold only those)",
+                    member_kind(&entry)
+                ),
+                expected: None,
+                found: None,
+            });
+            continue;
+        }
         if path == HASHES_FILE || path == B3SUMS_FILE {
             let mut buf = Vec::new();
             entry
@@ -116,7 +134,6 @@ pub fn inspect(archive: &Path) -> Result<VerifyReport> {
         .map_err(|e| Error::input(archive, format!("{HASHES_FILE} cannot be parsed: {e}")))?;
     manifest.check_schema(archive)?;
 
-    let mut problems = Vec::new();
     let mut files_ok = 0;
     for want in &manifest.files {
         match found.remove(&want.path) {
@@ -169,6 +186,33 @@ pub fn inspect(archive: &Path) -> Result<VerifyReport> {
         files_ok,
         problems,
     })
+}
+
+/// What a tar member that is not a regular file is, for messages ("a symbolic link to
+/// ../x").
+fn member_kind<R: Read>(entry: &tar::Entry<'_, R>) -> String {
+    let kind = entry.header().entry_type();
+    let target = || {
+        entry
+            .link_name()
+            .ok()
+            .flatten()
+            .map(|p| p.display().to_string())
+            .unwrap_or_else(|| "?".into())
+    };
+    if kind.is_symlink() {
+        format!("a symbolic link to {}", target())
+    } else if kind.is_hard_link() {
+        format!("a hard link to {}", target())
+    } else if kind.is_fifo() {
+        "a FIFO".into()
+    } else if kind.is_character_special() {
+        "a character device".into()
+    } else if kind.is_block_special() {
+        "a block device".into()
+    } else {
+        format!("a tar member of type {:?}", kind.as_byte() as char)
+    }
 }
 
 /// Check every hash of `archive`: `Ok(report)` when all match,
