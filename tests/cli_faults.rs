@@ -750,3 +750,49 @@ fn verify_rejects_members_that_are_not_listed_files() {
     assert_eq!(o.code, Some(3), "{}", o.stderr);
     assert!(!out.join("archived/dem/passwd").exists());
 }
+
+/// OpenFOAM cannot take a case path with a space: `run --flow openfoam` on a run directory
+/// whose path holds one, and `transport --flow openfoam --workdir` with one, are refused
+/// with the reason before any stage (no OpenFOAM needed to check it); without OpenFOAM
+/// the same run directory runs.
+#[test]
+fn openfoam_refuses_a_path_with_a_space_before_any_work() {
+    let t = tempfile::tempdir().unwrap();
+    let spaced = t.path().join("with space");
+    std::fs::create_dir(&spaced).unwrap();
+    let run = tiny_run(&spaced, "run");
+    let o = calsim(&["run", s(&run), "-q", "--flow", "openfoam"], t.path());
+    assert_bad_input(
+        &o,
+        &[
+            "with space",
+            "the run directory's path holds a space",
+            "move or link the run directory to a path without spaces",
+        ],
+    );
+    assert!(
+        !run.join("dem/manifest.json").exists(),
+        "the DEM ran before the refusal"
+    );
+    let npy = small_npy(t.path());
+    let o = calsim(
+        &[
+            "transport",
+            s(&npy),
+            "--voxel-size",
+            "1e-6",
+            "--flow",
+            "openfoam",
+            "--workdir",
+            s(&spaced.join("of")),
+        ],
+        t.path(),
+    );
+    assert_bad_input(
+        &o,
+        &["holds a space", "give --workdir a path without spaces"],
+    );
+    assert!(!spaced.join("of").exists(), "the OpenFOAM case was written");
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "dem"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+}

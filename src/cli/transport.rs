@@ -227,6 +227,9 @@ pub fn transport_grid(
     if settings.flow == FlowEngine::Native {
         check_memory(source, &grid, &axes, settings)?;
     }
+    if settings.flow == FlowEngine::Openfoam {
+        check_openfoam_workdir(settings.workdir.as_deref())?;
+    }
     let scratch;
     let workdir = match (&settings.workdir, settings.flow) {
         (Some(d), _) => Some(d.clone()),
@@ -372,6 +375,26 @@ pub fn parse_size(s: &str) -> std::result::Result<u64, String> {
 /// Cores available to this process (1 when unknown).
 fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// OpenFOAM's tools cannot take a case path holding a space: refuse such a `--workdir` (or
+/// scratch directory under the system's temporary directory) before any work.
+fn check_openfoam_workdir(workdir: Option<&Path>) -> Result<()> {
+    let (dir, fix) = match workdir {
+        Some(d) => (d.to_path_buf(), "give --workdir a path without spaces"),
+        None => (
+            std::env::temp_dir(),
+            "give --workdir a path without spaces (the default is under the temporary directory, TMPDIR)",
+        ),
+    };
+    let absolute = std::path::absolute(&dir).unwrap_or(dir);
+    if absolute.to_string_lossy().chars().any(char::is_whitespace) {
+        return Err(Error::Usage(format!(
+            "{}: the OpenFOAM case directory's path holds a space, which OpenFOAM's tools (checkMesh, simpleFoam) cannot take in a case path; {fix}",
+            absolute.display()
+        )));
+    }
+    Ok(())
 }
 
 /// A fresh scratch directory for external engines.
