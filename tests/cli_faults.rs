@@ -796,3 +796,25 @@ fn openfoam_refuses_a_path_with_a_space_before_any_work() {
     let o = calsim(&["run", s(&run), "-q", "--stop-after", "dem"], t.path());
     assert_eq!(o.code, Some(0), "{}", o.stderr);
 }
+
+/// An archive of a run stopped after the DEM reproduces as far as it got: the DEM is
+/// re-run and compared (exit 0), no pore or flow stage runs.
+#[test]
+fn reproduce_compares_only_the_stages_the_archive_finished() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "demonly");
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "dem"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let archive = t.path().join("demonly.tar.zst");
+    let o = calsim(&["archive", s(&run), "-o", s(&archive)], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let out = t.path().join("repro");
+    let o = calsim(&["reproduce", s(&archive), "-o", s(&out)], t.path());
+    assert_eq!(o.code, Some(0), "{} {}", o.stdout, o.stderr);
+    assert!(o.stdout.contains("values reproduced"), "{}", o.stdout);
+    assert!(o.stdout.contains("packing"), "{}", o.stdout);
+    assert!(
+        !out.join("rerun/pore").exists(),
+        "the re-run went past the DEM"
+    );
+}

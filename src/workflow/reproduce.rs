@@ -1,12 +1,12 @@
 //! `calsim reproduce ARCHIVE -o DIR`: unpack an archive into `DIR/archived`,
-//! re-run every stage from its resolved case into `DIR/rerun` with the engines
-//! the archive records, and compare the results (native stages bit-identical,
+//! re-run every stage it finished from its resolved case into `DIR/rerun` with the
+//! engines the archive records, and compare the results (native stages bit-identical,
 //! external ones within the crossval tolerances: `report::reproduce`).
 
 use super::crossval::tolerances;
 use super::prepare::prepare;
 use super::run::{load_resolved, run, RunOptions};
-use super::RunDir;
+use super::{RunDir, Stage};
 use crate::case::{cell::CellEngine, DemEngine, FlowEngine};
 use crate::report::archive::{compare_results, unpack, ReproduceReport};
 use crate::{Error, Result};
@@ -50,6 +50,12 @@ pub fn reproduce(archive: &Path, dir: &Path) -> Result<ReproduceReport> {
         dem: Some(dem),
         flow: Some(flow),
         cell: Some(cell),
+        // Re-run as far as the archived run got: a run stopped after the DEM is compared
+        // on its DEM, not failed for the pore and flow values it never had.
+        stop_after: [Stage::Cell, Stage::Flow, Stage::Pore, Stage::Dem]
+            .into_iter()
+            .find(|s| engine(s.name()).is_some())
+            .filter(|s| *s != Stage::Cell),
         quiet: true,
         ..RunOptions::default()
     };
