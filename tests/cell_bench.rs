@@ -5,27 +5,13 @@
 //! `import pybamm`, model build, discretisation and solve. Runs alternate
 //! (native, PyBaMM, native, …) so both see the same machine load.
 
-use calsim::case::cell::{CellCase, CellEngine, CellModelKind};
-use calsim::cell::{native, CellInputs};
-use calsim::engine::{pybamm, tools};
-use std::time::Instant;
+mod common;
 
-fn inputs(degree: f64) -> CellInputs {
-    let (eps, tau) = if degree == 0.0 {
-        (0.4802, 1.1713)
-    } else {
-        (0.2860, 1.3284)
-    };
-    CellInputs {
-        degree_pct: degree,
-        porosity: eps,
-        tortuosity_streamline: Some(tau),
-        tortuosity_factor: None,
-        thickness_scale: 1.0 - degree / 100.0,
-        particle_radius_m: 5e-6,
-        porosity_uncalendered: 0.4802,
-    }
-}
+use calsim::case::cell::{CellCase, CellEngine, CellModelKind};
+use calsim::cell::native;
+use calsim::engine::{pybamm, tools};
+use common::cell::demo_cell_inputs;
+use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -56,12 +42,12 @@ fn cell_bench_native_dfn_vs_pybamm_dfn() {
             let (mut nat, mut py, mut solve) = (Vec::new(), Vec::new(), Vec::new());
             for k in 0..repeats {
                 let t0 = Instant::now();
-                let r = native::run(&case, &inputs(deg)).unwrap();
+                let r = native::run(&case, &demo_cell_inputs(deg)).unwrap();
                 nat.push(t0.elapsed().as_secs_f64());
                 assert_eq!(r.model, "DFN");
                 let dir = tmp.path().join(format!("{c_rate}-{deg}-{k}"));
                 let t0 = Instant::now();
-                pybamm::run(&case, &inputs(deg), &dir, tmp.path()).unwrap();
+                pybamm::run(&case, &demo_cell_inputs(deg), &dir, tmp.path()).unwrap();
                 py.push(t0.elapsed().as_secs_f64());
                 let out: serde_json::Value = serde_json::from_str(
                     &std::fs::read_to_string(dir.join(pybamm::OUTPUT)).unwrap(),

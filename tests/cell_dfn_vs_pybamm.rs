@@ -8,54 +8,13 @@
 //! temperature rise (mean) within 5 %. Needs the venv; the four PyBaMM runs go
 //! two at a time.
 
+mod common;
+
 use calsim::case::cell::{CellCase, CellEngine, CellModelKind};
-use calsim::cell::{native, CellInputs};
+use calsim::cell::native;
 use calsim::engine::{pybamm, tools};
 use calsim::model::CellResult;
-
-/// Linear interpolation of (xs, ys) at x (xs increasing).
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let k = xs.partition_point(|&v| v < x).clamp(1, xs.len() - 1);
-    let (x0, x1) = (xs[k - 1], xs[k]);
-    let w = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
-    ys[k - 1] + w * (ys[k] - ys[k - 1])
-}
-
-/// (voltage RMS difference [V] over the common time span, capacity rel. diff, rise rel. diff).
-fn compare(a: &CellResult, b: &CellResult, ambient: f64) -> (f64, f64, f64) {
-    let t_end = a.time_s.last().unwrap().min(*b.time_s.last().unwrap());
-    let n = 400;
-    let mut s = 0.0;
-    for q in 0..n {
-        let t = t_end * q as f64 / (n - 1) as f64;
-        let d = interp(&a.time_s, &a.voltage_v, t) - interp(&b.time_s, &b.voltage_v, t);
-        s += d * d;
-    }
-    let rms = (s / n as f64).sqrt();
-    let cap = (a.capacity_ah - b.capacity_ah).abs() / b.capacity_ah;
-    let rise = ((a.t_mean_max_c - ambient) - (b.t_mean_max_c - ambient)).abs()
-        / (b.t_mean_max_c - ambient);
-    (rms, cap, rise)
-}
-
-/// The demo's cell inputs at `degree` (0 or 30 %): porosity and streamline
-/// tortuosity in z of the demo run (native engines), as in docs/cell.md.
-fn demo_inputs(degree: f64) -> CellInputs {
-    let (eps, tau) = if degree == 0.0 {
-        (0.4802, 1.1713)
-    } else {
-        (0.2860, 1.3284)
-    };
-    CellInputs {
-        degree_pct: degree,
-        porosity: eps,
-        tortuosity_streamline: Some(tau),
-        tortuosity_factor: None,
-        thickness_scale: 1.0 - degree / 100.0,
-        particle_radius_m: 5e-6,
-        porosity_uncalendered: 0.4802,
-    }
-}
+use common::cell::{demo_cell_inputs, discharge_difference};
 
 #[test]
 fn cell_native_dfn_matches_pybamm_dfn() {
@@ -81,7 +40,7 @@ fn cell_native_dfn_matches_pybamm_dfn() {
                     pair.iter()
                         .map(|&(c, d)| {
                             let out = dir.join(format!("{c}-{d}"));
-                            pybamm::run(&case_of(c), &demo_inputs(d), &out, dir).unwrap()
+                            pybamm::run(&case_of(c), &demo_cell_inputs(d), &out, dir).unwrap()
                         })
                         .collect::<Vec<_>>()
                 })
@@ -92,7 +51,7 @@ fn cell_native_dfn_matches_pybamm_dfn() {
     let mut failures = Vec::new();
     for (&(c_rate, deg), py) in conditions.iter().zip(&py) {
         let case = case_of(c_rate);
-        let nat = native::run(&case, &demo_inputs(deg)).unwrap();
+        let nat = native::run(&case, &demo_cell_inputs(deg)).unwrap();
         assert_eq!(nat.model, "DFN");
         assert_eq!(
             py.cathode, nat.cathode,
@@ -107,7 +66,7 @@ fn cell_native_dfn_matches_pybamm_dfn() {
             tp.biot
         );
         assert!((nat.nominal_capacity_ah / py.nominal_capacity_ah - 1.0).abs() < 1e-9);
-        let (rms, cap, rise) = compare(&nat, py, case.ambient_c);
+        let (rms, cap, rise) = discharge_difference(&nat, py, case.ambient_c);
         eprintln!(
             "{c_rate}C degree {deg}: native {:.4} A h, {:.3} °C, {}; pybamm {:.4} A h, {:.3} °C; \
              V rms {:.2} mV, capacity {:.3} %, rise {:.2} %; wall native {:.2} s, pybamm {:.2} s",

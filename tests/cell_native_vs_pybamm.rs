@@ -4,35 +4,12 @@
 //! terminal-voltage RMS difference < 10 mV over the discharge, capacity within
 //! 1 %, temperature rise within 5 %. Needs the venv.
 
+mod common;
+
 use calsim::case::cell::{CellCase, CellEngine, CellModelKind};
 use calsim::cell::{native, CellInputs};
 use calsim::engine::{pybamm, tools};
-use calsim::model::CellResult;
-
-/// Linear interpolation of (xs, ys) at x (xs increasing).
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let k = xs.partition_point(|&v| v < x).clamp(1, xs.len() - 1);
-    let (x0, x1) = (xs[k - 1], xs[k]);
-    let w = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
-    ys[k - 1] + w * (ys[k] - ys[k - 1])
-}
-
-/// (voltage RMS difference [V] over the common time span, capacity rel. diff, rise rel. diff).
-fn compare(a: &CellResult, b: &CellResult, ambient: f64) -> (f64, f64, f64) {
-    let t_end = a.time_s.last().unwrap().min(*b.time_s.last().unwrap());
-    let n = 400;
-    let mut s = 0.0;
-    for q in 0..n {
-        let t = t_end * q as f64 / (n - 1) as f64;
-        let d = interp(&a.time_s, &a.voltage_v, t) - interp(&b.time_s, &b.voltage_v, t);
-        s += d * d;
-    }
-    let rms = (s / n as f64).sqrt();
-    let cap = (a.capacity_ah - b.capacity_ah).abs() / b.capacity_ah;
-    let rise = ((a.t_mean_max_c - ambient) - (b.t_mean_max_c - ambient)).abs()
-        / (b.t_mean_max_c - ambient);
-    (rms, cap, rise)
-}
+use common::cell::discharge_difference;
 
 #[test]
 fn cell_native_spme_matches_pybamm_spme() {
@@ -73,7 +50,7 @@ fn cell_native_spme_matches_pybamm_spme() {
             py.cathode, nat.cathode,
             "both engines must couple identically"
         );
-        let (rms, cap, rise) = compare(&nat, &py, case.ambient_c);
+        let (rms, cap, rise) = discharge_difference(&nat, &py, case.ambient_c);
         eprintln!(
             "{c_rate}C degree {deg}: native {:.4} A h, {:.3} °C; pybamm {:.4} A h, {:.3} °C; \
              V rms {:.2} mV, capacity {:.3} %, rise {:.2} %",

@@ -186,35 +186,11 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
         return Err(Error::not_a_run_dir(run_dir, "no case.resolved.toml"));
     }
     crate::io::output_path::check_file("archive", out, "run.tar.zst")?;
-    // Never archive the archive itself (`-o` inside the run directory).
-    let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
-        .ok()
-        .and_then(|d| out.file_name().map(|n| d.join(n)));
-    let root_abs = std::fs::canonicalize(run_dir).map_err(|e| Error::io(run_dir, e))?;
-
-    let mut files = Vec::new();
-    let mut omitted = Vec::new();
-    let mut bytes_in = 0;
-    for rel in walk(run_dir)? {
-        let full = run_dir.join(&rel);
-        if out_abs.as_deref() == Some(root_abs.join(&rel).as_path()) {
-            continue;
-        }
-        if rel == HASHES_FILE || rel == B3SUMS_FILE || is_transient(&rel) {
-            continue;
-        }
-        if !with_fields && is_field_file(&rel) {
-            omitted.push(rel);
-            continue;
-        }
-        let (size, blake3) = hash_file(&full)?;
-        bytes_in += size;
-        files.push(FileHash {
-            path: rel,
-            size,
-            blake3,
-        });
-    }
+    let Listing {
+        files,
+        omitted,
+        bytes_in,
+    } = list_files(run_dir, out, with_fields, |rel| rel)?;
     let mut engines: Vec<EngineUse> = super::results::provenance(&run).engines;
     engines.sort_by(|a, b| (&a.stage, &a.item).cmp(&(&b.stage, &b.item)));
     let manifest = ArchiveManifest {
@@ -228,20 +204,7 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
         files,
         omitted,
     };
-
-    // Write to a temporary file next to `out`, rename when complete; `-o` may name a
-    // directory that does not exist yet (as `prepare -o` and `transport --vtk` may).
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    }
-    let tmp = out.with_extension("tmp-calsim");
-    let result = write_archive(run_dir, &tmp, &manifest);
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
-    let bytes_out = std::fs::metadata(out).map_err(|e| Error::io(out, e))?.len();
+    let bytes_out = write_archive_file(run_dir, out, &manifest)?;
     Ok(ArchiveInfo {
         path: out.to_path_buf(),
         manifest,
@@ -250,7 +213,81 @@ pub fn create(run_dir: &Path, out: &Path, with_fields: bool) -> Result<ArchiveIn
     })
 }
 
-pub(crate) fn write_archive(run_dir: &Path, tmp: &Path, manifest: &ArchiveManifest) -> Result<()> {
+/// The files an archive of `root` holds, hashed, and the field files it leaves out.
+pub(crate) struct Listing {
+    pub files: Vec<FileHash>,
+    pub omitted: Vec<String>,
+    pub bytes_in: u64,
+}
+
+/// Hash every regular file under `root` that an archive written to `out` holds: not the
+/// archive itself (`-o` inside the directory), not the hash lists, not transient files
+/// (locks, temporaries) and, unless `with_fields`, not the flow fields (listed as omitted).
+/// `in_run` maps a path under `root` to the path inside its run directory, by which
+/// transient and field files are judged (the identity for a run; a study strips the
+/// member's directory).
+pub(crate) fn list_files(
+    root: &Path,
+    out: &Path,
+    with_fields: bool,
+    in_run: impl Fn(&str) -> &str,
+) -> Result<Listing> {
+    let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
+        .ok()
+        .and_then(|d| out.file_name().map(|n| d.join(n)));
+    let root_abs = std::fs::canonicalize(root).map_err(|e| Error::io(root, e))?;
+    let mut listing = Listing {
+        files: Vec::new(),
+        omitted: Vec::new(),
+        bytes_in: 0,
+    };
+    for rel in walk(root)? {
+        if out_abs.as_deref() == Some(root_abs.join(&rel).as_path()) {
+            continue;
+        }
+        if rel == HASHES_FILE || rel == B3SUMS_FILE || is_transient(&rel) {
+            continue;
+        }
+        let inner = in_run(&rel);
+        if is_transient(inner) {
+            continue;
+        }
+        if !with_fields && is_field_file(inner) {
+            listing.omitted.push(rel);
+            continue;
+        }
+        let (size, blake3) = hash_file(&root.join(&rel))?;
+        listing.bytes_in += size;
+        listing.files.push(FileHash {
+            path: rel,
+            size,
+            blake3,
+        });
+    }
+    Ok(listing)
+}
+
+/// Write the archive of `root` to `out` through a temporary file next to it, renamed when
+/// complete (a half-written archive never looks finished); `out`'s directory is created
+/// if missing (as `prepare -o` and `transport --vtk` do). Returns the archive's size.
+pub(crate) fn write_archive_file(
+    root: &Path,
+    out: &Path,
+    manifest: &ArchiveManifest,
+) -> Result<u64> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    }
+    let tmp = out.with_extension("tmp-calsim");
+    if let Err(e) = write_archive(root, &tmp, manifest) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
+    Ok(std::fs::metadata(out).map_err(|e| Error::io(out, e))?.len())
+}
+
+fn write_archive(run_dir: &Path, tmp: &Path, manifest: &ArchiveManifest) -> Result<()> {
     let io = |e: std::io::Error| Error::io(tmp, e);
     let file = std::fs::File::create(tmp).map_err(io)?;
     let enc =

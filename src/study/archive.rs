@@ -12,9 +12,8 @@
 use super::index::StudyDir;
 use crate::case::{cell::CellEngine, DemEngine, FlowEngine};
 use crate::report::archive::{
-    compare_results, hash_file, is_field_file, is_transient, unpack, walk, write_archive,
-    ArchiveInfo, ArchiveManifest, FileHash, ReproduceReport, ARCHIVE_SCHEMA, B3SUMS_FILE,
-    CASE_SCHEMA, FORMAT, HASHES_FILE,
+    compare_results, list_files, unpack, write_archive_file, ArchiveInfo, ArchiveManifest, Listing,
+    ReproduceReport, ARCHIVE_SCHEMA, CASE_SCHEMA, FORMAT,
 };
 use crate::report::rundir::RunData;
 use crate::workflow::crossval::tolerances;
@@ -29,10 +28,6 @@ pub fn create_study_archive(dir: &Path, out: &Path, with_fields: bool) -> Result
     let study = StudyDir::new(dir);
     let index = study.load()?;
     crate::io::output_path::check_file("archive", out, "study.tar.zst")?;
-    let out_abs = std::fs::canonicalize(out.parent().unwrap_or(Path::new(".")))
-        .ok()
-        .and_then(|d| out.file_name().map(|n| d.join(n)));
-    let root_abs = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
     let mut engines = Vec::new();
     for m in &index.members {
         let run = RunData::load(&study.member(m).root)?;
@@ -46,37 +41,22 @@ pub fn create_study_archive(dir: &Path, out: &Path, with_fields: bool) -> Result
         }
     }
     engines.sort_by(|a, b| (&a.item, &a.stage).cmp(&(&b.item, &b.stage)));
-    let mut files = Vec::new();
-    let mut omitted = Vec::new();
-    let mut bytes_in = 0;
-    for rel in walk(dir)? {
-        if out_abs.as_deref() == Some(root_abs.join(&rel).as_path()) {
-            continue;
-        }
-        if rel == HASHES_FILE || rel == B3SUMS_FILE || is_transient(&rel) {
-            continue;
-        }
-        // Transient and field files are judged by their path inside their member.
-        let in_member = index
-            .members
+    // Transient and field files are judged by their path inside their member.
+    let member_dirs: Vec<String> = index
+        .members
+        .iter()
+        .map(|m| format!("{}/", m.dir))
+        .collect();
+    let Listing {
+        files,
+        omitted,
+        bytes_in,
+    } = list_files(dir, out, with_fields, |rel| {
+        member_dirs
             .iter()
-            .find_map(|m| rel.strip_prefix(&format!("{}/", m.dir)))
-            .unwrap_or(&rel);
-        if is_transient(in_member) {
-            continue;
-        }
-        if !with_fields && is_field_file(in_member) {
-            omitted.push(rel);
-            continue;
-        }
-        let (size, blake3) = hash_file(&dir.join(&rel))?;
-        bytes_in += size;
-        files.push(FileHash {
-            path: rel,
-            size,
-            blake3,
-        });
-    }
+            .find_map(|m| rel.strip_prefix(m.as_str()))
+            .unwrap_or(rel)
+    })?;
     let manifest = ArchiveManifest {
         format: FORMAT.to_string(),
         archive_schema: ARCHIVE_SCHEMA,
@@ -88,16 +68,7 @@ pub fn create_study_archive(dir: &Path, out: &Path, with_fields: bool) -> Result
         files,
         omitted,
     };
-    if let Some(parent) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
-    }
-    let tmp = out.with_extension("tmp-calsim");
-    if let Err(e) = write_archive(dir, &tmp, &manifest) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, out).map_err(|e| Error::io(out, e))?;
-    let bytes_out = std::fs::metadata(out).map_err(|e| Error::io(out, e))?.len();
+    let bytes_out = write_archive_file(dir, out, &manifest)?;
     Ok(ArchiveInfo {
         path: out.to_path_buf(),
         manifest,

@@ -6,11 +6,13 @@
 //! - [`small_run`], [`copy_dir`]: the committed small run directory
 //!   (`tests/data/rundir-small`) and a recursive copy, so a test works on its own copy.
 //! - [`flow`]: the Zick & Homsy array image and a flow request, for the flow tests.
+//! - [`cell`]: discharge comparisons and the demo's cell inputs, for the cell tests.
 //! - [`bruggeman_cell_inputs`]: cell-model inputs from a calendering model instead
 //!   of a flow run (solid volume conserved, Bruggeman tortuosity).
 
 #![allow(dead_code)] // each test crate uses its own subset
 
+pub mod cell;
 pub mod flow;
 
 use calsim::cell::CellInputs;
