@@ -818,3 +818,27 @@ fn reproduce_compares_only_the_stages_the_archive_finished() {
         "the re-run went past the DEM"
     );
 }
+
+/// A pore image that is all solid (a fully compacted bed) does not stop `collect`: the
+/// results, the summary and the image's VTK file are written (exit 0).
+#[test]
+fn collect_goes_on_past_an_all_solid_pore_image() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "solid");
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let mut header = "{'descr': '|u1', 'fortran_order': False, 'shape': (4, 4, 4), }".to_string();
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend([1u8; 64]);
+    std::fs::write(run.join("pore/0/solid.npy"), bytes).unwrap();
+    let o = calsim(&["collect", s(&run)], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(run.join("results/summary.md").is_file());
+    assert!(run.join("results/vtk/pore-0.vti").is_file());
+}

@@ -12,7 +12,8 @@
 //! content that does not match the extension.
 //!
 //! [`read_image`] reads a file; [`grid_from_array`] takes an array already in memory (any
-//! [`ImageElement`] type) through the same checks and messages.
+//! [`ImageElement`] type) through the same checks and messages; [`read_npy_mask`] reads a
+//! `.npy` mask without the content checks (all solid is a valid pore-stage image).
 
 use super::user_file::{open_user_file, read_user_file};
 use crate::model::VoxelGrid;
@@ -58,6 +59,13 @@ pub fn read_image(path: &Path, opts: &ImageOptions) -> Result<VoxelGrid> {
             )),
         };
     checked_grid(path, shape, solid, opts.invert)
+}
+
+/// The shape and x-fastest solid mask of a `.npy` image, with the file checks of
+/// [`read_image`] but none on its content: an all-solid or all-pore mask is returned as it
+/// is (a fully compacted bed's pore image is all solid; its VTK file is still written).
+pub fn read_npy_mask(path: &Path) -> Result<([usize; 3], Vec<bool>)> {
+    read_npy(path)
 }
 
 /// An in-memory array (axis 0 = x, 1 = y, 2 = z, any memory order) as a grid with voxel size 1,

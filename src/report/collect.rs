@@ -263,9 +263,9 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
         }
         if let (Some(npy), Some(ps)) = (&d.solid_npy, &d.pore) {
             // The mask's own voxel size is not in the .npy; the pore summary holds it.
-            let mut grid = crate::io::image::read_image(npy, &Default::default())?;
-            grid.voxel_size_m = ps.voxel_size_m;
-            let mask: Vec<u8> = grid.solid.iter().map(|&b| u8::from(b)).collect();
+            // Read as it is: an all-solid image (a fully compacted bed) is a valid mask.
+            let (shape, solid) = crate::io::image::read_npy_mask(npy)?;
+            let mask: Vec<u8> = solid.iter().map(|&b| u8::from(b)).collect();
             // The pore image covers the bed from the bottom plate upwards.
             let origin = [
                 0.0,
@@ -273,7 +273,7 @@ pub fn write_vtk(run: &RunData, dir: &Path, name: &str) -> Result<Vec<PathBuf>> 
                 d.packing.as_ref().map(|p| p.bottom_z_m).unwrap_or(0.0),
             ];
             out.add(t, PART_PORE, format!("pore-{label}.vti"), |f| {
-                vtk::write_mask_vti(grid.shape, ps.voxel_size_m, origin, "solid", mask, f)
+                vtk::write_mask_vti(shape, ps.voxel_size_m, origin, "solid", mask, f)
             })?;
         }
         for (axis, dd) in &d.flow {
