@@ -11,20 +11,11 @@
 use crate::model::stage_record::{Failure, Manifest, FAILURE, MANIFEST};
 use crate::model::{format_degree, Axis, CellResult, DirectionTransport, Packing, PoreSummary};
 use crate::{Error, Result};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// One sample of the top-plate history (`dem/pressure.csv`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PressureSample {
-    pub time_s: f64,
-    /// Compressive strain of the bed (fraction of the initial bed height).
-    pub strain: f64,
-    pub top_z_m: f64,
-    pub top_force_n: f64,
-    pub top_pressure_pa: f64,
-}
+/// One sample of the top-plate history (`dem/pressure.csv`), as the DEM stage writes it.
+pub use crate::dem::PressureSample;
 
 /// What the flow stage left for one degree and direction.
 #[derive(Debug, Clone, Default, PartialEq)]
