@@ -8,8 +8,9 @@
 # every requested resolution (default 8 12 16 24) with both wall treatments, the companion
 # solve switched off, and prints one table row per resolution, wall treatment, degree and
 # direction: voxel size, voxels per diameter, bulk K, confined K. The case's `diameter_um`
-# must be a single number (the resolution is counted in it). Needs `calsim` on PATH (or
-# CALSIM=path/to/calsim).
+# must be a single number (the resolution is counted in it; ellipsoids: the short axis, and
+# the voxels per equal-volume diameter are printed). WALLS="staircase subvoxel" (default both)
+# picks the wall treatments. Needs `calsim` on PATH (or CALSIM=path/to/calsim).
 set -euo pipefail
 case_file=$1
 work=$2
@@ -47,26 +48,30 @@ print(text)
 EOF
 }
 
-echo "| walls | voxels per diameter | voxel µm | degree % | K_xx bulk | K_yy bulk | K_zz bulk | K_xx confined | K_zz confined |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| walls | voxels per diameter | voxel µm | degree % | K_xx bulk | K_yy bulk | K_zz bulk | K_xx confined | K_zz confined | wall s |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+walls=${WALLS:-staircase subvoxel}
 for n in $resolutions; do
   voxel=$(python3 -c "print(round($d_um / $n, 6))")
-  for subvoxel in false true; do
+  for w in $walls; do
+    case $w in staircase) subvoxel=false ;; subvoxel) subvoxel=true ;; *) echo "bulk-convergence: WALLS: $w is neither staircase nor subvoxel" >&2; exit 2 ;; esac
     run=$work/n$n-$subvoxel
     with_keys "$voxel" "$subvoxel" >"$work/case-n$n-$subvoxel.toml"
     "$calsim" prepare "$work/case-n$n-$subvoxel.toml" -o "$run" --force >/dev/null 2>&1
     rm -rf "$run/dem"
     cp -a "$base/dem" "$run/dem"
-    "$calsim" run "$run" --quiet --jobs 1 >/dev/null
+    start=$(date +%s)
+    "$calsim" run "$run" --quiet >/dev/null
+    elapsed=$(( $(date +%s) - start ))
     "$calsim" collect "$run" >/dev/null
-    python3 - "$run/results/results.csv" "$n" "$voxel" "$subvoxel" <<'EOF'
+    python3 - "$run/results/results.csv" "$n" "$voxel" "$subvoxel" "$elapsed" <<'EOF'
 import csv, sys
 walls = "sub-voxel" if sys.argv[4] == "true" else "staircase"
 for r in csv.DictReader(open(sys.argv[1])):
     g = lambda k: (("%.4e" % float(r[k])) if r.get(k) else "–")
-    print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (walls, sys.argv[2], sys.argv[3], r["degree_pct"],
+    print("| %s | %.1f | %s | %s | %s | %s | %s | %s | %s | %s |" % (walls, float(r["voxels_per_diameter"]), sys.argv[3], r["degree_pct"],
           g("permeability_xx_m2"), g("permeability_yy_m2"), g("permeability_zz_m2"),
-          g("permeability_xx_confined_m2"), g("permeability_zz_confined_m2")))
+          g("permeability_xx_confined_m2"), g("permeability_zz_confined_m2"), sys.argv[5]))
 EOF
   done
 done

@@ -115,12 +115,13 @@ fn a_voxel_size_too_fine_for_the_memory_warns_at_prepare() {
         .unwrap();
     assert_eq!(out.status.code(), Some(0));
     let text = std::fs::read_to_string(tmp.path().join("c/case.toml")).unwrap();
-    assert!(text.contains("voxel_size_um = 1.0"), "{text}");
-    for (voxel, warns) in [("0.01", true), ("1.0", false)] {
+    // The demo's default voxel: its 10 µm spheres over 16.
+    assert!(text.contains("voxel_size_um = 0.625"), "{text}");
+    for (voxel, warns) in [("0.01", true), ("0.625", false)] {
         let case = tmp.path().join(format!("voxel-{voxel}.toml"));
         std::fs::write(
             &case,
-            text.replace("voxel_size_um = 1.0", &format!("voxel_size_um = {voxel}")),
+            text.replace("voxel_size_um = 0.625", &format!("voxel_size_um = {voxel}")),
         )
         .unwrap();
         let stderr = prepare_ok(&case, &tmp.path().join(format!("run-{voxel}")));

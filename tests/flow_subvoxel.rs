@@ -437,7 +437,7 @@ fn demo_packing_staircase_vs_subvoxel() {
     }
 }
 
-/// `calsim init` writes the `subvoxel` key; `calsim run` with `[flow] subvoxel = true` solves
+/// `calsim init` writes the `subvoxel` key (on by default); `calsim run` with `[flow] subvoxel = true` solves
 /// the native flow stage with the packing's surfaces (recorded in transport.json), and
 /// differs from the staircase run on the same voxels.
 #[test]
@@ -446,7 +446,7 @@ fn calsim_run_honours_flow_subvoxel() {
     let init = common::calsim(&["init", "c"], tmp.path());
     assert!(init.status.success(), "{}", common::text(&init));
     let template = std::fs::read_to_string(tmp.path().join("c/case.toml")).unwrap();
-    assert!(template.contains("\nsubvoxel = false\n"), "{template}");
+    assert!(template.contains("\nsubvoxel = true\n"), "{template}");
     let case = |sub: bool| {
         format!(
             "schema = 1\nname = \"tiny\"\nseed = 3\n\n[particles]\nshape = \"sphere\"\n\

@@ -21,6 +21,8 @@ realisations = 2
 engines = { dem = "native", flow = "native", cell = "none" }
 overrides.calendering.degrees_pct = [0, 30]
 overrides.flow.directions = ["z"]
+# Coarser than the default voxel: this test is about the executor, not the numbers.
+overrides.pore.voxel_size_um = 1.0
 
 [[case]]
 preset = "demo"

@@ -112,6 +112,17 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
         let (message, value) = explain_serde(e.message(), &mut field);
         err(line, &field, value, message)
     })?;
+    let mut case = case;
+    // The voxel a case does not set is chosen from its particles (`resolution::default_voxel_um`).
+    let sets_voxel = table
+        .get("pore")
+        .and_then(|p| p.as_table())
+        .is_some_and(|p| p.contains_key("voxel_size_um"));
+    if !sets_voxel {
+        if let Some(v) = super::resolution::default_voxel_um(&case) {
+            case.pore.voxel_size_um = v;
+        }
+    }
     // 4. Ranges and physics.
     let findings = validate(&case);
     let fmt = |f: &Finding| {

@@ -158,8 +158,8 @@ mod tests {
             let loaded =
                 parse_case(p.text, Path::new(p.name)).unwrap_or_else(|e| panic!("{}: {e}", p.name));
             assert_eq!(loaded.case.name, p.name);
-            // The one warning a preset may carry is the resolution forecast: the presets'
-            // voxels are coarser than the bulk permeability target needs (docs/bulk.md).
+            // The one warning a preset may carry is the resolution forecast: at the default
+            // voxel the 30 % beds are expected short of the target (docs/bulk.md).
             let others: Vec<&String> = loaded
                 .warnings
                 .iter()

@@ -318,7 +318,9 @@ impl Default for Dem {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Pore {
-    /// Voxel edge, µm (≤ 1/8 of the smallest particle diameter recommended).
+    /// Voxel edge, µm. A case file without it gets the voxel chosen from its particle
+    /// diameter (`crate::case::resolution::default_voxel_um`, applied when the file is read);
+    /// the value here is only the fallback when no diameter can be computed.
     pub voxel_size_um: f64,
     /// Bulk region: layers left out next to each plate, in particle diameters (Sauter mean;
     /// ellipsoids: the diameter of the sphere of equal volume). See `crate::pore::bulk`.
@@ -378,9 +380,9 @@ pub struct Flow {
     pub reservoir_voxels: usize,
     /// Native engine only: no-slip walls at the analytic particle and plate surfaces of the
     /// degree's packing (sub-voxel, `crate::flow::subvoxel`) instead of on voxel faces. The
-    /// OpenFOAM engine ignores it (staircase voxel mesh). Not written when false, so cases
-    /// and run hashes from before the key existed stay the same.
-    #[serde(skip_serializing_if = "is_false")]
+    /// OpenFOAM engine ignores it (staircase voxel mesh). On by default: at the default
+    /// voxel the staircase walls overestimate the bulk permeability far beyond
+    /// `target_rel_error` (docs/bulk.md, "Resolution").
     pub subvoxel: bool,
     /// Solve every flow item a second time on a grid twice as coarse and report the estimated
     /// relative error of the bulk permeability (Richardson extrapolation of the two).
@@ -388,10 +390,6 @@ pub struct Flow {
     /// Estimated relative error of the bulk permeability a result may carry and still be
     /// called resolved.
     pub target_rel_error: f64,
-}
-
-fn is_false(v: &bool) -> bool {
-    !*v
 }
 
 impl Default for Flow {
@@ -405,7 +403,7 @@ impl Default for Flow {
             boundary_xy: crate::model::BoundaryKind::Periodic,
             boundary_z: crate::model::BoundaryKind::InletOutlet,
             reservoir_voxels: 4,
-            subvoxel: false,
+            subvoxel: true,
             resolution_check: true,
             target_rel_error: 0.05,
         }

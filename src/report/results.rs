@@ -116,6 +116,12 @@ pub struct ResultRow {
     pub resolved_xx: Option<bool>,
     pub resolved_yy: Option<bool>,
     pub resolved_zz: Option<bool>,
+    /// Through-plane over in-plane: the bulk z value over the mean of the bulk x and y values
+    /// (1 for an isotropic bed; docs/bulk.md, "Isotropy").
+    pub permeability_zz_over_xy: Option<f64>,
+    pub tortuosity_streamline_zz_over_xy: Option<f64>,
+    pub tortuosity_hydraulic_zz_over_xy: Option<f64>,
+    pub tortuosity_factor_zz_over_xy: Option<f64>,
     // ---- as confined between the plates: the whole bed, plates as walls along it,
     // inlet-outlet through it ----
     pub connected_porosity_x_confined: Option<f64>,
@@ -294,6 +300,19 @@ impl ResultRow {
             ("permeability_xx_rel_error", self.permeability_xx_rel_error),
             ("permeability_yy_rel_error", self.permeability_yy_rel_error),
             ("permeability_zz_rel_error", self.permeability_zz_rel_error),
+            ("permeability_zz_over_xy", self.permeability_zz_over_xy),
+            (
+                "tortuosity_streamline_zz_over_xy",
+                self.tortuosity_streamline_zz_over_xy,
+            ),
+            (
+                "tortuosity_hydraulic_zz_over_xy",
+                self.tortuosity_hydraulic_zz_over_xy,
+            ),
+            (
+                "tortuosity_factor_zz_over_xy",
+                self.tortuosity_factor_zz_over_xy,
+            ),
             (
                 "permeability_xx_confined_m2",
                 self.permeability_xx_confined_m2,
@@ -415,6 +434,26 @@ pub fn rows_for_run(run: &RunData) -> Vec<ResultRow> {
             if !solvers.is_empty() {
                 r.flow_engine = Some(solvers.join("+"));
             }
+            r.permeability_zz_over_xy = zz_over_xy(
+                r.permeability_xx_m2,
+                r.permeability_yy_m2,
+                r.permeability_zz_m2,
+            );
+            r.tortuosity_streamline_zz_over_xy = zz_over_xy(
+                r.tortuosity_streamline_xx,
+                r.tortuosity_streamline_yy,
+                r.tortuosity_streamline_zz,
+            );
+            r.tortuosity_hydraulic_zz_over_xy = zz_over_xy(
+                r.tortuosity_hydraulic_xx,
+                r.tortuosity_hydraulic_yy,
+                r.tortuosity_hydraulic_zz,
+            );
+            r.tortuosity_factor_zz_over_xy = zz_over_xy(
+                r.tortuosity_factor_xx,
+                r.tortuosity_factor_yy,
+                r.tortuosity_factor_zz,
+            );
             if let Some(c) = &d.cell {
                 r.cell_engine = Some(c.engine.clone());
                 r.cell_capacity_ah = Some(c.capacity_ah);
@@ -425,6 +464,14 @@ pub fn rows_for_run(run: &RunData) -> Vec<ResultRow> {
             r
         })
         .collect()
+}
+
+/// z over the mean of x and y; blank unless all three are there and x + y is positive.
+fn zz_over_xy(x: Option<f64>, y: Option<f64>, z: Option<f64>) -> Option<f64> {
+    match (x, y, z) {
+        (Some(x), Some(y), Some(z)) if x + y > 0.0 => Some(z / (0.5 * (x + y))),
+        _ => None,
+    }
 }
 
 /// ε / τ, eq. 23–24; blank when either is missing or τ is not positive.
@@ -843,6 +890,13 @@ mod tests {
         let h = header();
         assert_eq!(&h[..PINNED_COLUMNS.len()], &PINNED_COLUMNS[..]);
         assert!(h.len() > PINNED_COLUMNS.len());
+    }
+
+    #[test]
+    fn zz_over_xy_needs_all_three() {
+        assert_eq!(zz_over_xy(Some(1.0), Some(3.0), Some(4.0)), Some(2.0));
+        assert_eq!(zz_over_xy(Some(1.0), None, Some(4.0)), None);
+        assert_eq!(zz_over_xy(Some(0.0), Some(0.0), Some(4.0)), None);
     }
 
     #[test]

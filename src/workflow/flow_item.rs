@@ -12,7 +12,8 @@
 //!   convention, ε the image's pore fraction) and read the same two ways.
 //! - Resolution: the packing is voxelised again at twice the voxel edge and solved the same
 //!   way; the two bulk permeabilities give a Richardson estimate of the error, with the order
-//!   of the wall treatment measured in `docs/bulk.md` ([`convergence_order`]).
+//!   of the wall treatment measured in `docs/bulk.md`
+//!   (`crate::case::resolution::convergence_order`).
 
 use super::engines::{add_effective_transport, flow_solver, transport_options};
 use crate::case::{Case, FlowEngine};
@@ -46,16 +47,6 @@ pub struct FlowItem<'a> {
     pub bulk: Option<&'a BulkRegion>,
     /// Particle diameter the bulk rule is measured in (m).
     pub diameter_m: f64,
-}
-
-/// Order of convergence of the bulk permeability with the voxel edge, per wall treatment,
-/// measured on sphere beds between 8 and 32 voxels per diameter (`docs/bulk.md`).
-pub fn convergence_order(subvoxel: bool) -> f64 {
-    if subvoxel {
-        2.0
-    } else {
-        1.0
-    }
 }
 
 /// One solve of a bed grid and what the bulk measurement needs from it.
@@ -306,7 +297,9 @@ fn resolution_estimate(case: &Case, item: &FlowItem<'_>, bulk: &mut BulkTranspor
             .push("no resolution estimate: nothing percolates on the coarse grid".into());
         return Ok(());
     };
-    let p = convergence_order(case.flow.subvoxel && item.engine == FlowEngine::Native);
+    let p = crate::case::resolution::convergence_order(
+        case.flow.subvoxel && item.engine == FlowEngine::Native,
+    );
     let r = coarse.voxel_size_m / h;
     let k_ext = k + (k - kc) / (r.powf(p) - 1.0);
     bulk.convergence_order = Some(p);
