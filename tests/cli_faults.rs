@@ -173,7 +173,7 @@ fn a_grid_beyond_this_machine_is_refused_before_the_first_stage() {
     let case = demo_case(
         t.path(),
         "fine.toml",
-        &[("voxel_size_um = 1.0", "voxel_size_um = 0.01")],
+        &[("voxel_size_um = 0.625", "voxel_size_um = 0.01")],
     );
     let run = t.path().join("run");
     let o = calsim(&["prepare", s(&case), "-o", s(&run)], t.path());
