@@ -71,6 +71,9 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
     assert!(region.too_thin.is_none(), "{region:?}");
     let mut case = preset_case("demo").unwrap();
     case.flow.resolution_check = false;
+    // Staircase walls on both sides: the unit cell below is solved on its voxels, so the bed
+    // must be too (sub-voxel walls move the walls and with them K, by about 2 % here).
+    case.flow.subvoxel = false;
     let dir = tempfile::tempdir().unwrap();
     for axis in [Axis::X, Axis::Z] {
         let item = FlowItem {

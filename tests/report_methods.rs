@@ -89,7 +89,8 @@ fn summary_states_the_methods_and_every_stage_warning() {
         "Potyondy–Cundall binder bonds",
         // pore.json voxel and the case's d32.
         "voxel 1 µm, d32 8 µm, 8.0 voxels per d32",
-        "sub-voxel walls off",
+        // The default since sub-voxel walls became it.
+        "sub-voxel walls on",
         "x: periodic, plates as no-slip walls; z: inlet-outlet",
         "Re = 0.001",
         "parameter set Chen2020",
