@@ -141,8 +141,13 @@ fn a_changed_native_value_fails_reproduce() {
     std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
     let rep = archive::compare_results(&run, &other, &Tolerances::default()).unwrap();
     let bad: Vec<_> = rep.items.iter().filter(|i| !i.pass).collect();
-    assert_eq!(bad.len(), 1, "{rep}");
-    assert_eq!(bad[0].what, "permeability_zz_m2");
+    // The value itself and the isotropy ratio computed from it.
+    let names: Vec<&str> = bad.iter().map(|i| i.what.as_str()).collect();
+    assert_eq!(
+        names,
+        ["permeability_zz_m2", "permeability_zz_over_xy"],
+        "{rep}"
+    );
     assert_eq!(rep.check().unwrap_err().exit_code(), 3);
 }
 
