@@ -4,25 +4,23 @@
 //! (`report::crossval` module doc). Needs LIGGGHTS and OpenFOAM: skips with a
 //! reason when either is missing, fails under `CALSIM_REQUIRE_EXTERNAL=1`.
 //!
-//! What is expected, and why:
-//! - the DEM part (like for like) passes: porosity is judged everywhere; the
-//!   pressures of so small a bed (30 spheres) may be "not judged" at any degree
-//!   (twice the native self-spread above the tolerance, `docs/dem.md`). The 30 %
-//!   pressure used to be jammed (self-spread 0.1 %); since the calendering start
-//!   and the compat plate levers changed its native self-spread there is 9.7 %,
-//!   and LIGGGHTS' own 30 % pressure moved from 8.9e8 to 1.13e9 Pa with the same
-//!   changes and its deck's `pre no`: chaotic on both sides, so not a pinned
-//!   verdict;
-//! - the streamline tortuosities pass, except at 30 %, where the bulk region's throats are one
-//!   or two voxels wide and they differ by less than 3 % (1.4 % measured along x);
-//! - the permeability does not reach the 2 % engine agreement at the demo's 10
-//!   voxels per particle diameter: the native MAC scheme and OpenFOAM's
-//!   collocated scheme differ at throats one or two voxels wide (measured and
-//!   explained in `docs/validation-openfoam.md`, "Native vs OpenFOAM on the demo
-//!   packing": native higher by 2–5 % along x, y and 13–16 % along z, halving per
-//!   halving of the voxel). The test pins that state: crossval exits 3 naming only
-//!   permeability rows, native above OpenFOAM in each by less than 25 %, and prints
-//!   the resolution note; once the gap closes it expects exit 0.
+//! What is expected, and why (measured at the defaults on 2026-12-22 in
+//! `docs/validation-openfoam.md`, "At the defaults"):
+//! - the DEM part (like for like) passes: porosity is judged everywhere. The
+//!   pressures of so small a bed may be "not judged" at any degree (twice the
+//!   native self-spread above the tolerance, `docs/dem.md`). All four were judged
+//!   and within 1.3 % when measured, but the bed is chaotic before it jams, so
+//!   that is not pinned;
+//! - the streamline tortuosities pass. At 30 % the bulk region's throats are one
+//!   or two voxels wide, so there the test allows up to 3 % (0.5 % measured at 16
+//!   voxels per diameter, 1.4 % at the earlier 10);
+//! - the permeability does not reach the 2 % engine agreement at the demo's 16
+//!   voxels per particle diameter. The native MAC scheme and OpenFOAM's
+//!   collocated scheme differ at throats one or two voxels wide: native is
+//!   higher by 4.5–8.8 % along x and y and 7.0–17.7 % along z, and the gap halves
+//!   with each halving of the voxel. The test pins that state: crossval exits 3
+//!   naming only permeability rows, native above OpenFOAM in each by less than
+//!   25 %, and prints the resolution note. Once the gap closes it expects exit 0.
 
 mod common;
 use common::*;
@@ -75,9 +73,8 @@ fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {
     for r in flow_rows {
         let q = r["quantity"].as_str().unwrap();
         match q {
-            // The bulk region at 30 % (porosity about 0.2, throats one or two voxels wide at
-            // 1 µm) is where the two fields differ most: measured 1.4 % along x on the
-            // 90-sphere demo bed; elsewhere τ is within the 1 % tolerance.
+            // The bulk region at 30 % (porosity about 0.2, throats one or two voxels wide) is
+            // where the two fields differ most; elsewhere τ is within the 1 % tolerance.
             "tortuosity_streamline" if r["degree_pct"].as_f64() == Some(30.0) => {
                 let d = r["rel_diff"].as_f64().unwrap();
                 assert!(d.abs() < 0.03, "{r}");

@@ -236,12 +236,11 @@ fn flow_side(
 
 /// When permeability rows of the flow part fail, say how well the pore voxels
 /// resolve the particles: on the same voxels the native MAC scheme and
-/// OpenFOAM's collocated scheme differ at throats one or two voxels wide, by
-/// 2–5 % (x, y) and 13–16 % (z) at 10 voxels per diameter on the demo; the gap
-/// halves each time the voxel does (z: 13 / 5.9 / 2.6 % at 0 %, 16 / 9.4 / 4.2 %
-/// at 30 % for 10 / 20 / 40 voxels per diameter; `docs/validation-openfoam.md`,
-/// "Down to 0.25 µm, one bed"). The verdict stays a failure: this only tells the
-/// user what to change to make the check meaningful.
+/// OpenFOAM's collocated scheme differ at throats one or two voxels wide, and
+/// the gap falls at first order with the voxel (the measurements the note
+/// quotes are in `docs/validation-openfoam.md`, "Down to 0.25 µm, one bed" and
+/// "At the defaults"). The verdict stays a failure: this only tells the user
+/// what to change to make the check meaningful.
 fn permeability_resolution_note(case: &Case, tables: &[(String, CrossvalTable)]) -> Option<String> {
     let k_failed = tables.iter().any(|(part, t)| {
         part == "flow" && t.failures().iter().any(|r| r.quantity == "permeability_m2")
@@ -254,9 +253,10 @@ fn permeability_resolution_note(case: &Case, tables: &[(String, CrossvalTable)])
     Some(format!(
         "note: permeability is compared on {:.1} voxels per particle diameter (d32 {:.2} µm, voxel {} µm). \
          At that resolution the pore throats are 1–2 voxels wide, where the two flow schemes differ \
-         (measured on the demo along z: 13 / 5.9 / 2.6 % at 0 % and 16 / 9.4 / 4.2 % at 30 % for \
-         10 / 20 / 40 voxels per diameter; along x 2.0 / 1.2 / 0.6 % at 0 %). The gap halves with \
-         the voxel: the 2 % agreement needs about 50–80 voxels per diameter \
+         (measured on the demo's bulk at its default 16 voxels per diameter: native above OpenFOAM \
+         by 4.5–8.8 % along x and y and 7.0–17.7 % along z, the most at 30 %; on its whole bed along \
+         z: 13 / 5.9 / 2.6 % at 0 % and 16 / 9.4 / 4.2 % at 30 % for 10 / 20 / 40 voxels per \
+         diameter). The gap halves with the voxel: the 2 % agreement needs about 50–80 voxels per diameter \
          (pore.voxel_size_um = {}–{}). See docs/validation-openfoam.md.",
         d_m / h_m,
         d_m * 1e6,
