@@ -3,6 +3,8 @@
 //! or a hang. Every command runs under a time limit, so a hang fails the test instead of
 //! blocking it.
 
+mod common;
+
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -670,6 +672,72 @@ fn status_and_collect_call_results_of_other_inputs_stale() {
     );
 }
 
+/// Damaged outputs under an intact manifest: a truncated pore image and a deleted pore
+/// summary make their items stale in `status` (naming the file), `collect` shows none of
+/// their numbers, and `run` redoes exactly those items, to the same bytes.
+#[test]
+fn damaged_outputs_of_finished_items_are_stale_and_run_redoes_them() {
+    let t = tempfile::tempdir().unwrap();
+    let run = tiny_run(t.path(), "damaged");
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let solid = run.join("pore/0/solid.npy");
+    let original = std::fs::read(&solid).unwrap();
+    std::fs::write(&solid, &original[..original.len() / 2]).unwrap();
+    std::fs::remove_file(run.join("pore/10/pore.json")).unwrap();
+
+    let o = calsim(&["status", s(&run), "--json"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let item = |stage: &str, item: &str| {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .find(|i| i["stage"] == stage && i["item"] == item)
+            .unwrap_or_else(|| panic!("no {stage} {item} in {v}"))
+            .clone()
+    };
+    assert_eq!(item("dem", "")["state"], "done", "{v}");
+    let pore0 = item("pore", "0");
+    assert_eq!(pore0["state"], "stale", "{v}");
+    assert!(
+        pore0["detail"]
+            .as_str()
+            .unwrap()
+            .contains("its output solid.npy changed after it was written"),
+        "{pore0}"
+    );
+    let pore10 = item("pore", "10");
+    assert_eq!(pore10["state"], "stale", "{v}");
+    assert!(
+        pore10["detail"]
+            .as_str()
+            .unwrap()
+            .contains("its output pore.json is missing"),
+        "{pore10}"
+    );
+    assert_eq!(item("pore", "20")["state"], "done", "{v}");
+
+    let o = calsim(&["collect", s(&run)], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert!(o.stdout.contains("pore 0: stale"), "{}", o.stdout);
+
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    assert_eq!(std::fs::read(&solid).unwrap(), original);
+    assert!(run.join("pore/10/pore.json").is_file());
+    let o = calsim(&["status", s(&run), "--json"], t.path());
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let states: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["stage"] == "dem" || i["stage"] == "pore")
+        .map(|i| i["state"].as_str().unwrap())
+        .collect();
+    assert!(states.iter().all(|s| *s == "done"), "{v}");
+}
+
 /// `calsim verify` on an archive with members added after it was written — a symbolic
 /// link out of the tree, a hard link, a FIFO, a file not in the hash list — names each and
 /// exits 3; a directory member is fine; the untouched archive verifies.
@@ -836,7 +904,7 @@ fn collect_goes_on_past_an_all_solid_pore_image() {
     bytes.extend((header.len() as u16).to_le_bytes());
     bytes.extend(header.as_bytes());
     bytes.extend([1u8; 64]);
-    std::fs::write(run.join("pore/0/solid.npy"), bytes).unwrap();
+    common::rewrite_output(&run.join("pore/0"), "solid.npy", &bytes);
     let o = calsim(&["collect", s(&run)], t.path());
     assert_eq!(o.code, Some(0), "{}", o.stderr);
     assert!(run.join("results/summary.md").is_file());

@@ -44,7 +44,8 @@ fn ok(out: &std::process::Output) {
     );
 }
 
-/// Add `text` to the JSON array `key` of the record at `path` (creating the array).
+/// Add `text` to the JSON array `key` of the record at `path` (creating the array), as
+/// the stage that wrote the record would have.
 fn inject(path: &Path, key: &str, text: &str) {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
@@ -55,7 +56,12 @@ fn inject(path: &Path, key: &str, text: &str) {
         .as_array_mut()
         .unwrap();
     arr.push(serde_json::json!(text));
-    std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let name = path.file_name().unwrap().to_str().unwrap();
+    rewrite_output(
+        path.parent().unwrap(),
+        name,
+        serde_json::to_string_pretty(&v).unwrap().as_bytes(),
+    );
 }
 
 #[test]

@@ -85,7 +85,7 @@ fn slurm_executor_matches_local_cancels_dependents_and_reconnects() {
         &["run", "fail", "--stop-after", "dem", "--quiet"],
         d,
     ));
-    std::fs::write(d.join("fail/demo/r02/dem/packing-0.json"), "{}").unwrap();
+    rewrite_output(&d.join("fail/demo/r02/dem"), "packing-0.json", b"{}");
     let o = calsim(&["run", "fail", "--executor", "slurm"], d);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
     assert!(text(&o).contains("demo/r02"), "{}", text(&o));

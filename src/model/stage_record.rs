@@ -31,6 +31,11 @@ pub struct Manifest {
     pub calsim_version: String,
     /// Input name → blake3 hex of its content.
     pub inputs: BTreeMap<String, String>,
+    /// Output file (path inside the item's directory) → blake3 hex of the content the item
+    /// wrote: an output changed or removed since then makes the item stale (absent in
+    /// manifests written before outputs were recorded, which are then not checked).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub outputs: BTreeMap<String, String>,
     pub command: String,
     pub wall_s: f64,
     pub finished_utc: String,

@@ -375,7 +375,7 @@ fn dem_side(
             )?,
             None => engines::run_dem(engine, case, rd, &mut |_, _| {})?,
         };
-        super::run::write_dem_outputs(rd, &out)?;
+        let written = super::run::write_dem_outputs(rd, &out)?;
         let mut m = Manifest::new(
             "dem",
             "",
@@ -383,6 +383,7 @@ fn dem_side(
             &out.engine_version,
             inputs.clone(),
         );
+        m.record_outputs(&rd.dem(), &written)?;
         m.notes = out.notes;
         let what = match settled {
             Some(_) => "calendered the settled bed of the main run".to_string(),

@@ -3,7 +3,8 @@
 //! Every stage item writes its outputs first and `manifest.json` last,
 //! atomically (temporary file + rename), so a manifest on disk means the item
 //! is complete. An item is current when its manifest's inputs and engine equal
-//! the ones the run would use now; otherwise it re-runs (and, since its outputs
+//! the ones the run would use now and the outputs it recorded are still the bytes
+//! it wrote ([`damaged_output`]); otherwise it re-runs (and, since its outputs
 //! change, so do the items that hash them). A failed item writes
 //! `failure.json` instead, which never counts as done. The record types live in
 //! `model::stage_record` because the report reads them too; their writing,
@@ -150,12 +151,25 @@ impl Manifest {
             engine_version: engine_version.into(),
             calsim_version: crate::VERSION.into(),
             inputs,
+            outputs: BTreeMap::new(),
             command: std::env::args().collect::<Vec<_>>().join(" "),
             wall_s: 0.0,
             finished_utc: now_utc(),
             status: "done".into(),
             notes: Vec::new(),
         }
+    }
+
+    /// Record the content hash of each output file (paths inside `dir`, or relative to
+    /// it), read back from disk after the item wrote it.
+    pub fn record_outputs<P: AsRef<Path>>(&mut self, dir: &Path, files: &[P]) -> Result<()> {
+        for file in files {
+            let rel = file.as_ref().strip_prefix(dir).unwrap_or(file.as_ref());
+            let hash = hash_file(&dir.join(rel))?;
+            self.outputs
+                .insert(rel.to_string_lossy().into_owned(), hash);
+        }
+        Ok(())
     }
 
     /// Write it last into `dir` (atomically) and remove any old failure record.
@@ -171,10 +185,27 @@ impl Manifest {
     }
 }
 
-/// Is the item in `dir` finished with these inputs and this engine?
+/// Is the item in `dir` finished with these inputs and this engine, with its outputs intact?
 pub fn is_current(dir: &Path, engine: &str, inputs: &BTreeMap<String, String>) -> bool {
-    Manifest::read(dir)
-        .is_some_and(|m| m.status == "done" && m.engine == engine && &m.inputs == inputs)
+    Manifest::read(dir).is_some_and(|m| {
+        m.status == "done"
+            && m.engine == engine
+            && &m.inputs == inputs
+            && damaged_output(dir, &m).is_none()
+    })
+}
+
+/// The first output `m` recorded (in `dir`) that is gone or no longer the bytes the item
+/// wrote, as a reason ("its output pore.json changed after it was written"): a damaged
+/// or edited file under an intact manifest is not a finished result.
+pub fn damaged_output(dir: &Path, m: &Manifest) -> Option<String> {
+    m.outputs
+        .iter()
+        .find_map(|(rel, want)| match hash_file(&dir.join(rel)) {
+            Ok(hash) if &hash == want => None,
+            Ok(_) => Some(format!("its output {rel} changed after it was written")),
+            Err(_) => Some(format!("its output {rel} is missing or unreadable")),
+        })
 }
 
 /// Record a failure in `dir` (and drop a stale manifest so the item never counts as done).
@@ -223,6 +254,38 @@ mod tests {
         // A failure record removes the manifest.
         write_failure(d.path(), "pore", "10", "native", &Error::stage("pore", "x")).unwrap();
         assert!(!is_current(d.path(), "native", &inputs));
+    }
+
+    #[test]
+    fn an_output_changed_or_removed_after_the_manifest_makes_the_item_not_current() {
+        let d = tempfile::tempdir().unwrap();
+        let inputs = BTreeMap::from([("case".to_string(), hash_bytes(b"c"))]);
+        std::fs::write(d.path().join("pore.json"), b"{}").unwrap();
+        std::fs::write(d.path().join("solid.npy"), b"abc").unwrap();
+        let mut m = Manifest::new("pore", "10", "native", "0.1", inputs.clone());
+        m.record_outputs(d.path(), &[d.path().join("pore.json"), "solid.npy".into()])
+            .unwrap();
+        m.write(d.path()).unwrap();
+        assert!(is_current(d.path(), "native", &inputs));
+        let read = Manifest::read(d.path()).unwrap();
+        assert_eq!(
+            read.outputs.keys().collect::<Vec<_>>(),
+            ["pore.json", "solid.npy"]
+        );
+
+        std::fs::write(d.path().join("solid.npy"), b"abd").unwrap();
+        assert!(!is_current(d.path(), "native", &inputs));
+        assert_eq!(
+            damaged_output(d.path(), &read).as_deref(),
+            Some("its output solid.npy changed after it was written")
+        );
+        std::fs::write(d.path().join("solid.npy"), b"abc").unwrap();
+        assert!(is_current(d.path(), "native", &inputs));
+        std::fs::remove_file(d.path().join("pore.json")).unwrap();
+        assert_eq!(
+            damaged_output(d.path(), &read).as_deref(),
+            Some("its output pore.json is missing or unreadable")
+        );
     }
 
     #[test]

@@ -239,8 +239,9 @@ fn run_dem_stage(
             return Err(e);
         }
     };
-    write_dem_outputs(run_dir, &out)?;
+    let written = write_dem_outputs(run_dir, &out)?;
     let mut m = Manifest::new("dem", "", name, &out.engine_version, inputs);
+    m.record_outputs(&dir, &written)?;
     m.wall_s = start.elapsed().as_secs_f64();
     m.notes = out.notes.clone();
     m.write(&dir)?;
@@ -249,11 +250,17 @@ fn run_dem_stage(
     Ok(())
 }
 
-/// Write a DEM stage's outputs (packings, `pressure.csv`, `dem.json`) into `run_dir`;
-/// the caller writes the manifest after them.
-pub fn write_dem_outputs(run_dir: &RunDir, out: &engines::DemStageOutput) -> Result<()> {
+/// Write a DEM stage's outputs (packings, `pressure.csv`, `dem.json`) into `run_dir` and
+/// return their paths; the caller records them in the manifest it writes after them.
+pub fn write_dem_outputs(
+    run_dir: &RunDir,
+    out: &engines::DemStageOutput,
+) -> Result<Vec<std::path::PathBuf>> {
+    let mut written = Vec::new();
     for p in &out.packings {
-        write_json_atomic(&run_dir.packing(p.degree_pct), p)?;
+        let path = run_dir.packing(p.degree_pct);
+        write_json_atomic(&path, p)?;
+        written.push(path);
     }
     let mut csv = String::from("time_s,strain,top_z_m,top_force_n,top_pressure_pa\n");
     for r in &out.pressure_history {
@@ -263,7 +270,9 @@ pub fn write_dem_outputs(run_dir: &RunDir, out: &engines::DemStageOutput) -> Res
         ));
     }
     write_atomic(&run_dir.pressure_csv(), csv.as_bytes())?;
-    write_json_atomic(&run_dir.dem_info(), &out.info)
+    write_json_atomic(&run_dir.dem_info(), &out.info)?;
+    written.extend([run_dir.pressure_csv(), run_dir.dem_info()]);
+    Ok(written)
 }
 
 /// Run `work` over `items` on `jobs` workers; each worker gets a rayon pool
@@ -359,6 +368,7 @@ fn run_pore_stage(
                 &format!("calsim {}", crate::VERSION),
                 inputs,
             );
+            m.record_outputs(&dir, &["pore.json", "solid.npy"])?;
             m.wall_s = start.elapsed().as_secs_f64();
             m.write(&dir)
         });
@@ -518,6 +528,8 @@ fn run_flow_stage(
                 &engines::flow_engine_version(engine),
                 inputs,
             );
+            // Not field.json: archives leave it out unless asked, and no number comes from it.
+            m.record_outputs(&dir, &["transport.json"])?;
             m.wall_s = start.elapsed().as_secs_f64();
             m.write(&dir)
         });
@@ -588,6 +600,7 @@ fn run_cell_stage(
                 _ => format!("calsim {}", crate::VERSION),
             };
             let mut m = Manifest::new("cell", &item, name, &version, inputs);
+            m.record_outputs(&dir, &["cell.json"])?;
             m.wall_s = start.elapsed().as_secs_f64();
             m.write(&dir)
         })();

@@ -3,9 +3,10 @@
 //! An item is done only when its manifest's inputs equal the inputs `calsim run` would
 //! give it now (the same functions compute both) and no item it reads from is stale: after
 //! `prepare --force` with a changed case, or an upstream item re-run, the old results show
-//! as stale, not as current. [`stale_dirs`] lists them for `calsim collect`.
+//! as stale, not as current. So does an item whose recorded outputs were edited, damaged or
+//! removed after it finished (`manifest::damaged_output`). [`stale_dirs`] lists them for `calsim collect`.
 
-use super::manifest::{Failure, Manifest, FAILURE};
+use super::manifest::{damaged_output, Failure, Manifest, FAILURE};
 use super::run::{cell_inputs, dem_inputs, flow_inputs, load_resolved, pore_inputs};
 use super::rundir::{format_degree, RunDir};
 use crate::Result;
@@ -60,7 +61,8 @@ fn item_status(stage: &str, item: &str, dir: &Path) -> ItemStatus {
 }
 
 /// A done item whose recorded inputs are not `expected` (or whose inputs cannot be read
-/// now, or that reads from a stale item) becomes stale, with the reason.
+/// now, whose outputs are not what it wrote, or that reads from a stale item) becomes
+/// stale, with the reason.
 fn check_current(
     mut st: ItemStatus,
     dir: &Path,
@@ -89,6 +91,7 @@ fn check_current(
                     changed.join(", ")
                 ))
             }
+            (Some(m), Ok(_)) => damaged_output(dir, &m),
             _ => None,
         }
     };

@@ -7,6 +7,8 @@
 //!   (`tests/data/rundir-small`) and a recursive copy, so a test works on its own copy.
 //! - [`flow`]: the Zick & Homsy array image and a flow request, for the flow tests.
 //! - [`cell`]: discharge comparisons and the demo's cell inputs, for the cell tests.
+//! - [`rewrite_output`]: replace an output of a finished item and record it in the item's
+//!   manifest, so a test can plant a fault or a note in a finished run.
 //! - [`bruggeman_cell_inputs`]: cell-model inputs from a calendering model instead
 //!   of a flow run (solid volume conserved, Bruggeman tortuosity).
 
@@ -72,4 +74,16 @@ pub fn bruggeman_cell_inputs(degree: f64, eps0: f64, particle_radius_m: f64) -> 
         particle_radius_m,
         porosity_uncalendered: eps0,
     }
+}
+
+/// Replace the output `name` of the finished item in `item_dir` with `bytes` and record the
+/// new content in the item's manifest, as if the stage had written it. How a test plants a
+/// fault or a note in a finished run: an edit alone makes the item stale, and `run` redoes it.
+pub fn rewrite_output(item_dir: &Path, name: &str, bytes: &[u8]) {
+    use calsim::workflow::manifest::{hash_file, Manifest};
+    std::fs::write(item_dir.join(name), bytes).unwrap();
+    let mut m = Manifest::read(item_dir).expect("a finished item");
+    m.outputs
+        .insert(name.into(), hash_file(&item_dir.join(name)).unwrap());
+    m.write(item_dir).unwrap();
 }
