@@ -109,6 +109,9 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
             .filter(|_| !whole_document)
             .and_then(|s| path_at(text, s))
             .unwrap_or_default();
+        if e.message().trim_start().starts_with("missing field") {
+            field = table_holding_missing_key(&table, &field);
+        }
         let (message, value) = explain_serde(e.message(), &mut field);
         err(line, &field, value, message)
     })?;
@@ -158,6 +161,26 @@ pub fn parse_case(text: &str, path: &Path) -> Result<LoadedCase> {
         text: text.to_string(),
         path: path.to_path_buf(),
     })
+}
+
+/// The table a missing key is missing from. Its span may land on a plain key: for the top
+/// level toml gives an empty span at the start of the document, which lies on the first
+/// key when no comment comes before it (`schema = 1` alone would read `schema.name`). A
+/// `field` that names a value other than a table is cut to the table holding it.
+fn table_holding_missing_key(doc: &toml::Table, field: &str) -> String {
+    let mut table = doc;
+    let mut held = Vec::new();
+    for part in field.split('.').filter(|p| !p.is_empty()) {
+        match table.get(part) {
+            Some(toml::Value::Table(inner)) => {
+                table = inner;
+                held.push(part);
+            }
+            Some(_) => return held.join("."),
+            None => break,
+        }
+    }
+    field.to_string()
 }
 
 /// The line of a finding's field; of its list when an element has no own span; of its
@@ -283,4 +306,33 @@ fn explain_serde(raw: &str, field: &mut String) -> (String, Option<String>) {
         );
     }
     (raw.to_string(), None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error_of(text: &str) -> String {
+        parse_case(text, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_missing_key_names_the_table_it_is_missing_from() {
+        for text in [
+            "schema = 1\n",
+            "schema = 1\nseed = 3\n",
+            "schema = 1\n[box]\nside_um = 50\n",
+        ] {
+            let e = error_of(text);
+            assert!(e.contains(": name: missing required key"), "{text:?}: {e}");
+        }
+        let e = error_of("schema = 1\nname = \"x\"\n");
+        assert!(e.contains(": particles: missing required key"), "{e}");
+        let e = error_of(
+            "schema = 1\nname = \"x\"\n[particles]\nshape = \"sphere\"\ndiameter_um = 5\n",
+        );
+        assert!(e.contains("particles.count: missing required key"), "{e}");
+    }
 }
