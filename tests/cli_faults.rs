@@ -698,24 +698,14 @@ fn damaged_outputs_of_finished_items_are_stale_and_run_redoes_them() {
             .clone()
     };
     assert_eq!(item("dem", "")["state"], "done", "{v}");
-    let pore0 = item("pore", "0");
-    assert_eq!(pore0["state"], "stale", "{v}");
-    assert!(
-        pore0["detail"]
-            .as_str()
-            .unwrap()
-            .contains("its output solid.npy changed after it was written"),
-        "{pore0}"
-    );
-    let pore10 = item("pore", "10");
-    assert_eq!(pore10["state"], "stale", "{v}");
-    assert!(
-        pore10["detail"]
-            .as_str()
-            .unwrap()
-            .contains("its output pore.json is missing"),
-        "{pore10}"
-    );
+    for (degree, why) in [
+        ("0", "its output solid.npy changed after it was written"),
+        ("10", "its output pore.json is missing"),
+    ] {
+        let pore = item("pore", degree);
+        assert_eq!(pore["state"], "stale", "{v}");
+        assert!(pore["detail"].as_str().unwrap().contains(why), "{pore}");
+    }
     assert_eq!(item("pore", "20")["state"], "done", "{v}");
 
     let o = calsim(&["collect", s(&run)], t.path());

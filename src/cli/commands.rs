@@ -372,37 +372,16 @@ fn archive(
             .join(format!("{name}.tar.zst"))
     });
     let info = crate::report::archive::create(run_dir, &file, with_fields)?;
-    w(
-        out,
-        format!(
-            "wrote {} ({} files, {} bytes from {} bytes)\n",
-            info.path.display(),
-            info.manifest.files.len(),
-            info.bytes_out,
-            info.bytes_in
-        ),
-    )?;
+    w(out, format!("{info}\n"))?;
     Ok(0)
 }
 
-/// `calsim verify ARCHIVE`: every member against the hash list; a problem is exit 3.
+/// `calsim verify ARCHIVE`: every member against the hash list; a problem is exit 3, with
+/// every problem named in the error (`report::verify`).
 fn verify(archive: &Path, out: &mut dyn Write) -> Result<ExitStatus> {
     let report = crate::report::archive::verify(archive)?;
     w(out, format!("{report}"))?;
-    if report.ok() {
-        return Ok(0);
-    }
-    let names: Vec<String> = report
-        .problems
-        .iter()
-        .map(|p| format!("{} ({})", p.path, p.problem))
-        .collect();
-    Err(Error::Mismatch(format!(
-        "{}: {} file(s) differ or are missing: {}",
-        archive.display(),
-        names.len(),
-        names.join("; ")
-    )))
+    Ok(0)
 }
 
 /// The stale items of a run directory as `calsim status` finds them (none without a

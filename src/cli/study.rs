@@ -242,16 +242,7 @@ pub fn execute(
         } if StudyDir::is_study(&run_dir) => {
             let file = file.unwrap_or_else(|| default_archive(&run_dir));
             let info = archive::create_study_archive(&run_dir, &file, with_fields)?;
-            w(
-                out,
-                format!(
-                    "wrote {} ({} files, {} bytes from {} bytes)\n",
-                    info.path.display(),
-                    info.manifest.files.len(),
-                    info.bytes_out,
-                    info.bytes_in
-                ),
-            )?;
+            w(out, format!("{info}\n"))?;
             Ok(Ok(0))
         }
         Command::Reproduce {

@@ -132,6 +132,20 @@ pub struct ArchiveInfo {
     pub bytes_out: u64,
 }
 
+/// The line `calsim archive` prints: "wrote FILE (N files, OUT bytes from IN bytes)".
+impl std::fmt::Display for ArchiveInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "wrote {} ({} files, {} bytes from {} bytes)",
+            self.path.display(),
+            self.manifest.files.len(),
+            self.bytes_out,
+            self.bytes_in
+        )
+    }
+}
+
 /// blake3 and size of a file, streaming.
 pub fn hash_file(path: &Path) -> Result<(u64, String)> {
     let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
