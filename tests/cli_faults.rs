@@ -241,6 +241,21 @@ fn tiny_run(dir: &Path, name: &str) -> PathBuf {
     run
 }
 
+/// [`tiny_run`] run through its pore stage.
+fn tiny_run_through_pore(dir: &Path, name: &str) -> PathBuf {
+    let run = tiny_run(dir, name);
+    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], dir);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    run
+}
+
+/// `calsim status RUN --json`, parsed (exit 0 required).
+fn status_json(run: &Path, cwd: &Path) -> serde_json::Value {
+    let o = calsim(&["status", s(run), "--json"], cwd);
+    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    serde_json::from_str(&o.stdout).unwrap()
+}
+
 fn spawn_calsim(args: &[&str], cwd: &Path) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_calsim"))
         .current_dir(cwd)
@@ -603,14 +618,10 @@ fn output_paths_of_the_wrong_kind_are_refused_before_any_work() {
 #[test]
 fn status_and_collect_call_results_of_other_inputs_stale() {
     let t = tempfile::tempdir().unwrap();
-    let run = tiny_run(t.path(), "stale");
-    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
-    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let run = tiny_run_through_pore(t.path(), "stale");
     let state = |stage: &str| -> Vec<String> {
-        let o = calsim(&["status", s(&run), "--json"], t.path());
-        assert_eq!(o.code, Some(0), "{}", o.stderr);
-        let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
-        v.as_array()
+        status_json(&run, t.path())
+            .as_array()
             .unwrap()
             .iter()
             .filter(|i| i["stage"] == stage)
@@ -678,17 +689,13 @@ fn status_and_collect_call_results_of_other_inputs_stale() {
 #[test]
 fn damaged_outputs_of_finished_items_are_stale_and_run_redoes_them() {
     let t = tempfile::tempdir().unwrap();
-    let run = tiny_run(t.path(), "damaged");
-    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
-    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let run = tiny_run_through_pore(t.path(), "damaged");
     let solid = run.join("pore/0/solid.npy");
     let original = std::fs::read(&solid).unwrap();
     std::fs::write(&solid, &original[..original.len() / 2]).unwrap();
     std::fs::remove_file(run.join("pore/10/pore.json")).unwrap();
 
-    let o = calsim(&["status", s(&run), "--json"], t.path());
-    assert_eq!(o.code, Some(0), "{}", o.stderr);
-    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let v = status_json(&run, t.path());
     let item = |stage: &str, item: &str| {
         v.as_array()
             .unwrap()
@@ -716,8 +723,7 @@ fn damaged_outputs_of_finished_items_are_stale_and_run_redoes_them() {
     assert_eq!(o.code, Some(0), "{}", o.stderr);
     assert_eq!(std::fs::read(&solid).unwrap(), original);
     assert!(run.join("pore/10/pore.json").is_file());
-    let o = calsim(&["status", s(&run), "--json"], t.path());
-    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let v = status_json(&run, t.path());
     let states: Vec<&str> = v
         .as_array()
         .unwrap()
@@ -882,9 +888,7 @@ fn reproduce_compares_only_the_stages_the_archive_finished() {
 #[test]
 fn collect_goes_on_past_an_all_solid_pore_image() {
     let t = tempfile::tempdir().unwrap();
-    let run = tiny_run(t.path(), "solid");
-    let o = calsim(&["run", s(&run), "-q", "--stop-after", "pore"], t.path());
-    assert_eq!(o.code, Some(0), "{}", o.stderr);
+    let run = tiny_run_through_pore(t.path(), "solid");
     let mut header = "{'descr': '|u1', 'fortran_order': False, 'shape': (4, 4, 4), }".to_string();
     while (10 + header.len() + 1) % 64 != 0 {
         header.push(' ');
