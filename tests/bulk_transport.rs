@@ -6,6 +6,11 @@
 //!   through it.
 //! - A straight channel beside a closed pore: τ_f carries the image's pore fraction
 //!   (TauFactor's ε), so τ_f = (channel + closed pore) / channel.
+//! - A random medium periodic in x, y and z (overlapping spheres), three periods tall between
+//!   plates: its bulk K equals the periodic cell's K along and through the bed. Unlike the SC
+//!   array it has no symmetry plane at the cut, so the bulk numbers' z convention (slab
+//!   pressures, reservoirs) is checked on a medium where flow through the bed is not a mirror
+//!   image of flow along it.
 //! - The demo bed at 0 %: the bulk K_zz / K_xy is nearer 1 than the confined one, and the
 //!   resolution columns are present and finite.
 
@@ -18,6 +23,7 @@ use calsim::metrics::transport::{transport_image, TransportOptions};
 use calsim::model::{Axis, Packing, Sphere, VoxelGrid};
 use calsim::pore::bulk::{bulk_layers, BulkRule};
 use calsim::workflow::flow_item::{run_flow, FlowItem};
+use rand::{Rng, SeedableRng};
 
 /// An SC array of spheres of solid fraction `c`, `cells_z` cells tall and 2 × 2 wide, cell
 /// side `a`, between plates at the cell boundaries (the array's symmetry planes).
@@ -101,6 +107,115 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
         // The confined value carries the walls (along the bed) or the reservoirs (through it).
         assert!(t.permeability_m2 > 0.0);
     }
+}
+
+/// Centres of `n` overlapping spheres placed uniformly in a cube of side `period` (a Boolean
+/// model: statistically isotropic, porosity exp(−n V / period³)).
+fn boolean_centres(n: usize, period: f64, seed: u64) -> Vec<[f64; 3]> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            [
+                rng.random::<f64>() * period,
+                rng.random::<f64>() * period,
+                rng.random::<f64>() * period,
+            ]
+        })
+        .collect()
+}
+
+/// The medium `periods` periods tall between plates at z = 0 and `periods · period`: every
+/// sphere repeated along z (one image below and one above, so the plates cut the medium as
+/// the periodic cell's own images continue it). x and y are periodic in the voxeliser.
+fn stacked_bed(centres: &[[f64; 3]], r: f64, period: f64, periods: usize) -> Packing {
+    let mut spheres = Vec::new();
+    for k in -1..=periods as i64 {
+        for c in centres {
+            let p = [c[0], c[1], c[2] + k as f64 * period];
+            spheres.push(Sphere::free(spheres.len() as u64, p, r));
+        }
+    }
+    let h = periods as f64 * period;
+    Packing::of_spheres("test", [period, period, 2.0 * h], h, spheres)
+}
+
+/// The periodic K along `axis` of the grid (periodic in x, y and z).
+fn periodic_k(grid: &VoxelGrid, axis: Axis) -> f64 {
+    let opts = TransportOptions {
+        axes: vec![axis],
+        viscosity_pa_s: 3.2e-3,
+        density_kg_m3: 1300.0,
+        threads: 2,
+        ..TransportOptions::default()
+    };
+    let solver = NativeStokes::new(Default::default());
+    transport_image(grid, &opts, &solver, None)
+        .unwrap()
+        .directions[axis.name()]
+    .permeability_m2
+}
+
+#[test]
+fn random_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
+    // Spheres of 10 µm at 12 voxels per diameter in a period of 4 diameters: porosity
+    // exp(−1.05) ≈ 0.35, about that of the calendered beds' bulk.
+    let (d, n_per_d, periods) = (10e-6, 12usize, 3usize);
+    let period = 4.0 * d;
+    let h = d / n_per_d as f64;
+    let n = (1.05 * period.powi(3) / (std::f64::consts::PI / 6.0 * d.powi(3))).round() as usize;
+    let mut case = preset_case("demo").unwrap();
+    case.flow.resolution_check = false;
+    // Staircase walls on both sides, as the periodic cell is solved on its voxels.
+    case.flow.subvoxel = false;
+    // A window of whole periods (half a period off each plate), so the layer average along
+    // the bed is the cell's exactly; only the plates' disturbance and the z convention remain.
+    let rule = BulkRule {
+        margin_diameters: 2.0,
+        ..BulkRule::default()
+    };
+    let mut worst: f64 = 0.0;
+    for seed in 1..=2u64 {
+        let centres = boolean_centres(n, period, seed);
+        let bed = stacked_bed(&centres, d / 2.0, period, periods);
+        let grid = calsim::pore::voxelise(&bed, h).unwrap();
+        let m = (period / h).round() as usize;
+        assert_eq!(grid.shape, [m, m, periods * m]);
+        let region = bulk_layers(&grid, d, &rule);
+        assert_eq!(region.z_layers, [m / 2, periods * m - m / 2]);
+        // The periodic cell is the middle period of the bed's own voxels.
+        let cell = VoxelGrid {
+            shape: [m, m, m],
+            voxel_size_m: h,
+            origin_m: [0.0; 3],
+            solid: grid.solid[m * m * m..2 * m * m * m].to_vec(),
+        };
+        let dir = tempfile::tempdir().unwrap();
+        for axis in Axis::ALL {
+            let item = FlowItem {
+                grid: &grid,
+                axis,
+                engine: FlowEngine::Native,
+                dir: dir.path().to_path_buf(),
+                log_dir: dir.path().to_path_buf(),
+                threads: 2,
+                packing: Some(&bed),
+                bulk: Some(&region),
+                diameter_m: d,
+            };
+            let (t, _) = run_flow(&case, &item).unwrap();
+            let k_bulk = t.bulk.expect("bulk numbers").permeability_m2.unwrap();
+            let k_cell = periodic_k(&cell, axis);
+            let rel = k_bulk / k_cell - 1.0;
+            println!(
+                "seed {seed}, porosity {:.3}, {axis}: bulk {k_bulk:.4e}, periodic cell {k_cell:.4e} ({:+.2} %), confined {:.4e}",
+                cell.porosity(),
+                100.0 * rel,
+                t.permeability_m2
+            );
+            worst = worst.max(rel.abs());
+        }
+    }
+    assert!(worst < 0.03, "largest |bulk / periodic − 1| = {worst}");
 }
 
 #[test]
