@@ -17,4 +17,4 @@ FIRST="${3:-1}"
 mkdir -p "$DIR"
 CALSIM_ENSEMBLE_BEDS="$K" CALSIM_ENSEMBLE_FIRST_SEED="$FIRST" CALSIM_TEST_KEEP="$DIR" \
   CALSIM_ENSEMBLE_FRESH="${FRESH:-0}" \
-  RAYON_NUM_THREADS=1 exec nice -n 5 cargo test --test dem_parity multisphere_ensemble -- --ignored --nocapture
+  RAYON_NUM_THREADS=1 exec nice -n 5 cargo test --test dem_parity_studies multisphere_ensemble -- --ignored --nocapture

@@ -7,6 +7,8 @@
 //!   (`tests/data/rundir-small`) and a recursive copy, so a test works on its own copy.
 //! - [`flow`]: the Zick & Homsy array image and a flow request, for the flow tests.
 //! - [`cell`]: discharge comparisons and the demo's cell inputs, for the cell tests.
+//! - [`ellipsoid_bed`]: the 6c bed of the DEM parity checks and studies, its LIGGGHTS run
+//!   and the measures both take of it.
 //! - [`rewrite_output`]: replace an output of a finished item and record it in the item's
 //!   manifest, so a test can plant a fault or a note in a finished run.
 //! - [`bruggeman_cell_inputs`]: cell-model inputs from a calendering model instead
@@ -15,6 +17,7 @@
 #![allow(dead_code)] // each test crate uses its own subset
 
 pub mod cell;
+pub mod ellipsoid_bed;
 pub mod flow;
 
 use calsim::cell::CellInputs;

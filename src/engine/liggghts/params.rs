@@ -145,7 +145,7 @@ pub struct LiggghtsParams {
     /// contact histories (tangential springs, EEPA plastic overlaps) built while
     /// settling. The native engine's `calender_from` starts a handed-over bed with
     /// fresh contacts, so parity studies set this to compare like with like
-    /// (`tests/dem_parity.rs::multisphere_ensemble`). Off by default: a LIGGGHTS run
+    /// (`tests/dem_parity_studies.rs::multisphere_ensemble`). Off by default: a LIGGGHTS run
     /// keeps its own history (and parameters written before this field read as off).
     #[serde(default)]
     pub drop_settling_contact_history: bool,
