@@ -1,12 +1,17 @@
-//! A study through the Slurm executor on a real (one-node) Slurm: the demo × 2
-//! realisations with the native engines (degrees 0 and 30, flow along z, to keep
-//! it to seconds). Checks that `results.csv` is byte-identical to the local
-//! executor's, that a failed item cancels its member's later stages (exit 1,
-//! `failure.json` naming why), and that killing calsim mid-study and running it
-//! again reconnects to the submitted job arrays instead of submitting them again.
+//! Studies through the Slurm executor on a real (one-node) Slurm, and `calsim status` of them.
+//!
+//! - The demo × 2 realisations with the native engines (degrees 0 and 30, flow along z, to
+//!   keep it to seconds): `results.csv` is byte-identical to the local executor's, a failed
+//!   item cancels its member's later stages (exit 1, `failure.json` naming why), and killing
+//!   calsim mid-study and running it again reconnects to the submitted job arrays instead of
+//!   submitting them again.
+//! - `status` names each item's job array task and its squeue state: held and
+//!   dependency-pending arrays, then completed ones; and, with a stand-in squeue (no Slurm
+//!   needed), failed tasks, tasks that left the queue, no squeue on PATH and a failing squeue.
 //!
 //! Needs `sbatch` and a running cluster (`scripts/start-slurm.sh`; `.ci/run` starts
-//! one): skips with a reason without `sbatch`, fails under `CALSIM_REQUIRE_EXTERNAL=1`.
+//! one): each skips with a reason when its tools are missing, and fails instead under
+//! `CALSIM_REQUIRE_EXTERNAL=1`.
 
 mod common;
 use common::*;
@@ -49,6 +54,25 @@ fn prepare(d: &Path, name: &str) {
 fn jobs(d: &Path, name: &str) -> serde_json::Value {
     let p = d.join(name).join("slurm/jobs.json");
     serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// `jobs.json` of study `name` once it lists `n` arrays (a calsim run submitting them).
+fn wait_for_arrays(d: &Path, name: &str, n: usize) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        let p = d.join(name).join("slurm/jobs.json");
+        if let Ok(t) = std::fs::read_to_string(&p) {
+            let v: serde_json::Value = serde_json::from_str(&t).unwrap_or_default();
+            if v["arrays"].as_array().is_some_and(|a| a.len() == n) {
+                return v;
+            }
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "arrays not submitted"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }
 
 #[test]
@@ -107,21 +131,7 @@ fn slurm_executor_matches_local_cancels_dependents_and_reconnects() {
         .args(["run", "kill", "--executor", "slurm", "--quiet"])
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    let submitted = loop {
-        let p = d.join("kill/slurm/jobs.json");
-        if let Ok(t) = std::fs::read_to_string(&p) {
-            let v: serde_json::Value = serde_json::from_str(&t).unwrap_or_default();
-            if v["arrays"].as_array().is_some_and(|a| a.len() == 3) {
-                break v;
-            }
-        }
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "arrays not submitted"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let submitted = wait_for_arrays(d, "kill", 3);
     child.kill().unwrap();
     let _ = child.wait();
     let o = calsim(&["run", "kill", "--executor", "slurm"], d);
@@ -132,4 +142,301 @@ fn slurm_executor_matches_local_cancels_dependents_and_reconnects() {
     ok(&calsim(&["collect", "kill"], d));
     let c = std::fs::read(d.join("kill/results/results.csv")).unwrap();
     assert_eq!(String::from_utf8_lossy(&a), String::from_utf8_lossy(&c));
+}
+
+/// `calsim status DIR` (with `--json` when asked) under the search path `path`: exit code,
+/// stdout, stderr.
+fn status_with_path(
+    d: &Path,
+    name: &str,
+    json: bool,
+    path: &Path,
+) -> (Option<i32>, String, String) {
+    let mut args = vec!["status", name];
+    if json {
+        args.push("--json");
+    }
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(d)
+        .args(&args)
+        .env("PATH", path)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn status_json(d: &Path, name: &str) -> serde_json::Value {
+    serde_json::from_str(&ok(&calsim(&["status", name, "--json"], d))).unwrap()
+}
+
+/// Every item of `status --json`: (member, stage, item, its `slurm` value).
+fn slurm_of_items(status: &serde_json::Value) -> Vec<(String, String, String, serde_json::Value)> {
+    let mut out = Vec::new();
+    for m in status.as_array().unwrap() {
+        for i in m["items"].as_array().unwrap() {
+            out.push((
+                m["member"].as_str().unwrap().to_string(),
+                i["stage"].as_str().unwrap().to_string(),
+                i["state"].as_str().unwrap().to_string(),
+                i.get("slurm").cloned().unwrap_or_default(),
+            ));
+        }
+    }
+    out
+}
+
+fn write_script(path: &Path, body: &str) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::write(path, format!("#!/bin/sh\n{body}")).unwrap();
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+/// No Slurm needed: a study with a hand-written `jobs.json` and a stand-in `squeue` on PATH
+/// that answers for two arrays and does not know the third; then no squeue at all, and
+/// one that fails. Status always exits 0 with every item, and says once why states are missing.
+#[test]
+fn status_shows_squeue_states_and_copes_without_squeue() {
+    use calsim::study::slurm_jobs::{ArrayRecord, JobsFile};
+    use calsim::workflow::Stage;
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    prepare(d, "st");
+    let members = vec!["demo/r01".to_string(), "demo/r02".to_string()];
+    let array = |stage, job: &str| ArrayRecord {
+        stage,
+        job_id: job.into(),
+        members: members.clone(),
+        after: None,
+        command: vec![],
+    };
+    let jobs = JobsFile {
+        arrays: vec![
+            array(Stage::Dem, "101"),
+            array(Stage::Pore, "102"),
+            array(Stage::Flow, "103"),
+        ],
+        history: vec![],
+    };
+    std::fs::create_dir_all(d.join("st/slurm")).unwrap();
+    std::fs::write(
+        d.join("st/slurm/jobs.json"),
+        serde_json::to_string(&jobs).unwrap(),
+    )
+    .unwrap();
+
+    // calsim asks `squeue -h -r -t all -j ID -o FORMAT`: the id is the sixth argument.
+    let fake = d.join("fake-squeue");
+    std::fs::create_dir_all(&fake).unwrap();
+    write_script(
+        &fake.join("squeue"),
+        r#"case "$6" in
+  101) printf '101|0|COMPLETED|None\n101|1|FAILED|NonZeroExitCode\n' ;;
+  102) printf '102|0|RUNNING|None\n' ;;
+  *) echo 'slurm_load_jobs error: Invalid job id specified' >&2; exit 1 ;;
+esac
+"#,
+    );
+    let (code, out, err) = status_with_path(d, "st", true, &fake);
+    assert_eq!(code, Some(0), "{out}{err}");
+    let items = slurm_of_items(&serde_json::from_str(&out).unwrap());
+    let find = |member: &str, stage: &str| {
+        items
+            .iter()
+            .find(|(m, s, _, _)| m == member && s == stage)
+            .map(|(_, _, _, v)| v.clone())
+            .unwrap()
+    };
+    let dem1 = find("demo/r01", "dem");
+    assert_eq!(
+        dem1,
+        serde_json::json!({"job": "101", "task": 0, "in_queue": true, "state": "COMPLETED"})
+    );
+    assert_eq!(find("demo/r02", "dem")["reason"], "NonZeroExitCode");
+    assert_eq!(find("demo/r01", "pore")["state"], "RUNNING");
+    // Slurm no longer lists r02's pore task, nor the flow array: no state is made up.
+    assert_eq!(
+        find("demo/r02", "pore"),
+        serde_json::json!({"job": "102", "task": 1, "in_queue": false})
+    );
+    assert_eq!(find("demo/r02", "flow")["in_queue"], false);
+    assert_eq!(find("demo/r02", "flow")["task"], 1);
+    assert!(err.is_empty(), "{err}");
+    let (code, table, _) = status_with_path(d, "st", false, &fake);
+    assert_eq!(code, Some(0));
+    assert!(table.lines().next().unwrap().contains("slurm"), "{table}");
+    for cell in [
+        "101_0 COMPLETED",
+        "101_1 FAILED(NonZeroExitCode)",
+        "102_0 RUNNING",
+        "102_1 not in queue",
+        "103_0 not in queue",
+    ] {
+        assert!(table.contains(cell), "{cell} missing:\n{table}");
+    }
+
+    // No squeue on PATH: the files' state, no slurm fields, and one line saying why.
+    let empty = d.join("no-tools");
+    std::fs::create_dir_all(&empty).unwrap();
+    let (code, out, err) = status_with_path(d, "st", true, &empty);
+    assert_eq!(code, Some(0), "{out}{err}");
+    let items = slurm_of_items(&serde_json::from_str(&out).unwrap());
+    assert_eq!(items.len(), 2 * 5, "dem, pore ×2 and flow ×2 per member");
+    assert!(items
+        .iter()
+        .all(|(_, _, st, v)| st == "pending" && v.is_null()));
+    assert_eq!(err.matches("squeue is not on PATH").count(), 1, "{err}");
+    let (code, table, err) = status_with_path(d, "st", false, &empty);
+    assert_eq!(code, Some(0));
+    assert!(table.contains("10 pending"), "{table}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+
+    // A squeue that fails (no controller): the same, naming squeue's error.
+    let broken = d.join("broken-squeue");
+    std::fs::create_dir_all(&broken).unwrap();
+    write_script(
+        &broken.join("squeue"),
+        "echo 'slurm_load_jobs error: Unable to contact slurm controller (connect failure)' >&2\nexit 1\n",
+    );
+    let (code, table, err) = status_with_path(d, "st", false, &broken);
+    assert_eq!(code, Some(0), "{table}{err}");
+    assert!(
+        table.contains("10 pending") && !table.contains("_0 "),
+        "{table}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("Unable to contact slurm controller"), "{err}");
+}
+
+/// Cancels the given jobs when dropped, so a failing test leaves no held job behind.
+struct CancelOnDrop(Vec<String>);
+
+impl Drop for CancelOnDrop {
+    fn drop(&mut self) {
+        if !self.0.is_empty() {
+            let _ = std::process::Command::new("scancel").args(&self.0).status();
+        }
+    }
+}
+
+fn scontrol_release(job: &str) {
+    let s = std::process::Command::new("scontrol")
+        .args(["release", job])
+        .status()
+        .unwrap();
+    assert!(s.success(), "scontrol release {job}");
+}
+
+/// On the real cluster: every array submitted held (`--slurm-args=--hold`); the later two
+/// released, so they wait on the DEM array. `status` names each item's job and task with
+/// PENDING(JobHeldUser) and PENDING(Dependency); once the DEM array is released and the
+/// study has run, COMPLETED.
+#[test]
+fn status_shows_each_items_slurm_task_pending_then_completed() {
+    let test = "status_shows_each_items_slurm_task_pending_then_completed";
+    if require_or_skip("sbatch", test).is_none() || require_or_skip("scontrol", test).is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    prepare(d, "held");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(d)
+        .args([
+            "run",
+            "held",
+            "--executor",
+            "slurm",
+            "--quiet",
+            "--slurm-args=--hold",
+        ])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let jobs = wait_for_arrays(d, "held", 3);
+    let id = |stage: &str| {
+        jobs["arrays"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["stage"] == stage)
+            .unwrap()["job_id"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    let (dem, pore, flow) = (id("dem"), id("pore"), id("flow"));
+    let _cancel = CancelOnDrop(vec![dem.clone(), pore.clone(), flow.clone()]);
+    scontrol_release(&pore);
+    scontrol_release(&flow);
+
+    let start = Instant::now();
+    let pending = loop {
+        let st = status_json(d, "held");
+        let items = slurm_of_items(&st);
+        let flow_waits = items
+            .iter()
+            .filter(|(_, s, _, _)| s == "flow")
+            .all(|(_, _, _, v)| v["reason"] == "Dependency");
+        if flow_waits {
+            break items;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "released tasks never showed PENDING(Dependency): {st:#}"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    for (member, stage, state, slurm) in &pending {
+        let task = if member == "demo/r01" { 0 } else { 1 };
+        let want_job = match stage.as_str() {
+            "dem" => &dem,
+            "pore" => &pore,
+            _ => &flow,
+        };
+        let reason = if stage == "dem" {
+            "JobHeldUser"
+        } else {
+            "Dependency"
+        };
+        assert_eq!(state, "pending", "{member} {stage}");
+        assert_eq!(
+            slurm,
+            &serde_json::json!({"job": want_job, "task": task, "in_queue": true, "state": "PENDING", "reason": reason}),
+            "{member} {stage}"
+        );
+    }
+    let table = ok(&calsim(&["status", "held"], d));
+    assert!(
+        table.contains(&format!("{dem}_1 PENDING(JobHeldUser)")),
+        "{table}"
+    );
+    assert!(
+        table.contains(&format!("{pore}_0 PENDING(Dependency)")),
+        "{table}"
+    );
+
+    scontrol_release(&dem);
+    let start = Instant::now();
+    let ended = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(120) {
+            let _ = child.kill();
+            panic!("the study did not finish within 120 s of the release");
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    };
+    assert!(ended.success(), "calsim run ended {ended:?}");
+    let done = slurm_of_items(&status_json(d, "held"));
+    assert_eq!(done.len(), 2 * 5, "dem, pore ×2 and flow ×2 per member");
+    for (member, stage, state, slurm) in &done {
+        assert_eq!(state, "done", "{member} {stage}");
+        assert_eq!(slurm["state"], "COMPLETED", "{member} {stage}: {slurm}");
+        assert!(slurm.get("reason").is_none(), "{member} {stage}: {slurm}");
+    }
 }

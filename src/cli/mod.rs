@@ -151,7 +151,8 @@ pub enum Command {
         out: Option<PathBuf>,
     },
 
-    /// Show per stage and degree: done / pending / failed (and why).
+    /// Show per stage and degree: done / pending / failed (and why); for a study run with
+    /// `--executor slurm`, also each item's job array task and its state in squeue.
     Status {
         run_dir: PathBuf,
         /// Machine-readable output.

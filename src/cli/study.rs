@@ -189,13 +189,17 @@ pub fn execute(
             finish_run(&study.root, outcomes.len(), failed)
         }
         Command::Status { run_dir, json } if StudyDir::is_study(&run_dir) => {
-            let members = status::study_status(&StudyDir::new(&run_dir))?;
+            let st = status::study_status(&StudyDir::new(&run_dir))?;
             if json {
-                let s = serde_json::to_string_pretty(&members)
+                let s = serde_json::to_string_pretty(&st.members)
                     .map_err(|e| Error::stage("status", e.to_string()))?;
                 w(out, format!("{s}\n"))?;
             } else {
-                w(out, status::format_study_table(&members))?;
+                w(out, status::format_study_table(&st))?;
+            }
+            // On stderr, so that `--json` stays one document; the files' state is shown regardless.
+            if let Some(note) = &st.slurm_note {
+                w(err, format!("{note}\n"))?;
             }
             Ok(Ok(0))
         }

@@ -6,28 +6,27 @@
 //!   already finished are skipped as current). Task i of a stage depends on task i
 //!   of the stage before with `--dependency=aftercorr:<array>` (the per-task form of
 //!   `afterok`), so a failed member stops only its own later stages.
-//! - State comes from `squeue -r -t all` (one line per array task, finished ones
-//!   included while `MinJobAge` keeps them): `sacct` says nothing without accounting,
-//!   and `sbatch --wait` polls coarsely.
+//! - State comes from `squeue -r -t all` ([`super::slurm_queue`]; one line per array task,
+//!   finished ones included while `MinJobAge` keeps them): `sacct` says nothing without
+//!   accounting, and `sbatch --wait` polls coarsely.
 //! - A task whose dependency failed stays PENDING with reason
 //!   `DependencyNeverSatisfied` forever (Slurm 22.05): it is cancelled with `scancel`
 //!   and its member's items of that stage get a `failure.json` saying why.
-//! - The job ids go to `STUDYDIR/slurm/jobs.json` as soon as each array is submitted:
+//! - The job ids go to `STUDYDIR/slurm/jobs.json` ([`super::slurm_jobs`]) as soon as each array is submitted:
 //!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
 //!   to arrays still queued or running and to finished ones, and submits again only
 //!   the stages whose array failed, was cancelled or is unknown to Slurm.
 //! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
+use super::slurm_jobs::{ArrayRecord, JobsFile};
+use super::slurm_queue::query_array;
 use crate::engine::tools::which;
 use crate::workflow::lock::RunLock;
-use crate::workflow::manifest::{
-    read_json, write_atomic, write_failure, write_json_atomic, Manifest,
-};
+use crate::workflow::manifest::{write_atomic, write_failure, write_json_atomic, Manifest};
 use crate::workflow::run::{load_resolved, RunOptions};
 use crate::workflow::{format_degree, RunDir, Stage};
 use crate::{Error, Result};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
@@ -35,55 +34,6 @@ use std::time::Duration;
 
 /// How often the queue is polled.
 const POLL: Duration = Duration::from_millis(1000);
-
-/// One submitted job array.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ArrayRecord {
-    pub stage: Stage,
-    pub job_id: String,
-    /// Member directories, by task index.
-    pub members: Vec<String>,
-    /// The array this one depends on (task by task).
-    pub after: Option<String>,
-    /// The `sbatch` command line.
-    pub command: Vec<String>,
-}
-
-/// `STUDYDIR/slurm/jobs.json`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct JobsFile {
-    /// Current array per stage (earlier submissions in `history`).
-    pub arrays: Vec<ArrayRecord>,
-    #[serde(default)]
-    pub history: Vec<ArrayRecord>,
-}
-
-/// The state of one array task.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TaskState {
-    pub state: String,
-    pub reason: String,
-}
-
-impl TaskState {
-    fn finished(&self) -> bool {
-        !matches!(
-            self.state.as_str(),
-            "PENDING"
-                | "RUNNING"
-                | "CONFIGURING"
-                | "COMPLETING"
-                | "SUSPENDED"
-                | "REQUEUED"
-                | "RESIZING"
-                | "SIGNALING"
-                | "STAGE_OUT"
-        )
-    }
-    fn ok(&self) -> bool {
-        self.state == "COMPLETED"
-    }
-}
 
 /// What the executor needs from the environment: the Slurm commands.
 fn require_tools() -> Result<()> {
@@ -114,42 +64,6 @@ fn run_cmd(cmd: &mut Command, what: &str) -> Result<String> {
         });
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
-}
-
-/// States of the tasks of `job_id` by task index; `None` when Slurm does not know the job.
-pub fn query_array(job_id: &str) -> Result<Option<BTreeMap<usize, TaskState>>> {
-    let out = Command::new("squeue")
-        .args(["-h", "-r", "-t", "all", "-j", job_id, "-o", "%F|%K|%T|%r"])
-        .output()
-        .map_err(|e| Error::stage("slurm", format!("cannot run squeue: {e}")))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        if err.contains("Invalid job id") {
-            return Ok(None);
-        }
-        return Err(Error::stage(
-            "slurm",
-            format!("squeue -j {job_id} failed: {err}"),
-        ));
-    }
-    let mut tasks = BTreeMap::new();
-    for line in text.lines() {
-        let f: Vec<&str> = line.trim().split('|').collect();
-        if f.len() < 4 || f[0] != job_id {
-            continue;
-        }
-        if let Ok(i) = f[1].parse::<usize>() {
-            tasks.insert(
-                i,
-                TaskState {
-                    state: f[2].to_string(),
-                    reason: f[3].to_string(),
-                },
-            );
-        }
-    }
-    Ok((!tasks.is_empty()).then_some(tasks))
 }
 
 /// The stages a run goes through, in order (cell only when some member runs it).
@@ -378,12 +292,8 @@ pub fn run_slurm(
     let _lock = RunLock::acquire(&study.lock())?;
     let dir = study.slurm_dir();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-    let jobs_path = dir.join("jobs.json");
-    let mut jobs: JobsFile = if jobs_path.is_file() {
-        read_json(&jobs_path)?
-    } else {
-        JobsFile::default()
-    };
+    let jobs_path = JobsFile::path(study);
+    let mut jobs = JobsFile::load(study)?.unwrap_or_default();
     let members: Vec<String> = index.members.iter().map(|m| m.dir.clone()).collect();
     let stages = stages(study, index, opts)?;
 
@@ -543,17 +453,5 @@ mod tests {
         );
         let a = sbatch_args(&s, Stage::Dem, &[m], None).unwrap();
         assert!(!a.iter().any(|x| x.starts_with("--mem")), "{a:?}");
-    }
-
-    #[test]
-    fn task_states() {
-        let t = |s: &str| TaskState {
-            state: s.into(),
-            reason: String::new(),
-        };
-        assert!(!t("PENDING").finished() && !t("RUNNING").finished());
-        assert!(t("COMPLETED").finished() && t("COMPLETED").ok());
-        assert!(t("FAILED").finished() && !t("FAILED").ok());
-        assert!(t("CANCELLED").finished() && t("TIMEOUT").finished());
     }
 }

@@ -5,8 +5,10 @@
 //! - [`file`]: study files (`[study]`, `[[case]]`, `[slurm]`) expanded into member cases.
 //! - [`prepare`]: `calsim prepare CASE --realisations N` and `calsim prepare STUDY.toml`.
 //! - [`executor_local`]: members concurrently on this machine, within the cores and memory.
-//! - [`executor_slurm`]: one Slurm job array per stage, per-task dependencies, reconnecting re-runs.
-//! - [`status`]: every member's items.
+//! - [`executor_slurm`]: one Slurm job array per stage, per-task dependencies, reconnecting re-runs;
+//!   [`slurm_jobs`]: the arrays it submitted (`slurm/jobs.json`); [`slurm_queue`]: squeue's
+//!   states of an array.
+//! - [`status`]: every member's items, with the Slurm task behind each ([`slurm_status`]).
 //! - [`collect`](mod@collect): each member's results, then [`aggregate`]: one table
 //!   with a row per member and degree, and mean / std / 95 % interval per property
 //!   (the Student-t quantile in [`stats`]).
@@ -20,6 +22,9 @@ pub mod executor_slurm;
 pub mod file;
 pub mod index;
 pub mod prepare;
+pub mod slurm_jobs;
+pub mod slurm_queue;
+pub mod slurm_status;
 pub mod stats;
 pub mod status;
 
