@@ -8,10 +8,11 @@
 //! - `status` names each item's job array task and its squeue state: held and
 //!   dependency-pending arrays, then completed ones; and, with a stand-in squeue (no Slurm
 //!   needed), failed tasks, tasks that left the queue, no squeue on PATH and a failing squeue.
+//! - A task of two CPUs with `--flow openfoam`: two MPI ranks per solve, the serial numbers.
 //!
 //! Needs `sbatch` and a running cluster (`scripts/start-slurm.sh`; `.ci/run` starts
-//! one): each skips with a reason when its tools are missing, and fails instead under
-//! `CALSIM_REQUIRE_EXTERNAL=1`.
+//! one), and OpenFOAM with `mpirun` for the MPI test: each skips with a reason when its
+//! tools are missing, and fails instead under `CALSIM_REQUIRE_EXTERNAL=1`.
 
 mod common;
 use common::*;
@@ -438,5 +439,80 @@ fn status_shows_each_items_slurm_task_pending_then_completed() {
         assert_eq!(state, "done", "{member} {stage}");
         assert_eq!(slurm["state"], "COMPLETED", "{member} {stage}: {slurm}");
         assert!(slurm.get("reason").is_none(), "{member} {stage}: {slurm}");
+    }
+}
+
+const MPI_STUDY: &str = r#"[study]
+name = "slurm-mpi"
+realisations = 1
+engines = { dem = "native", flow = "openfoam", cell = "none" }
+overrides.calendering.degrees_pct = [0]
+# Two flow items, so that a task of two CPUs could also run them side by side, serially.
+overrides.flow.directions = ["x", "z"]
+# 1 µm voxels: 34 000 and 41 000 cells, above the 20 000 below which OpenFOAM runs serially.
+overrides.pore.voxel_size_um = 1.0
+
+[[case]]
+preset = "demo"
+
+[slurm]
+cpus_per_task = 2
+"#;
+
+/// A member on a Slurm task of two CPUs with `--flow openfoam` (in the study file): each flow
+/// item is decomposed and solved by `mpirun -np 2 simpleFoam -parallel` (the item's
+/// `solver_ranks`, its decomposePar log, `nProcs : 2` in the simpleFoam log), and its numbers
+/// match a serial run of the same member to within the solver's convergence (residual 1e-6).
+#[test]
+fn slurm_task_of_two_cpus_runs_openfoam_on_two_ranks_like_serial() {
+    let test = "slurm_task_of_two_cpus_runs_openfoam_on_two_ranks_like_serial";
+    if require_or_skip("sbatch", test).is_none()
+        || require_or_skip("openfoam", test).is_none()
+        || require_or_skip("mpirun", test).is_none()
+    {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("m.toml"), MPI_STUDY).unwrap();
+    ok(&calsim(&["prepare", "m.toml", "-o", "par"], d));
+    ok(&calsim(&["prepare", "m.toml", "-o", "ser"], d));
+    let out = ok(&calsim(&["run", "par", "--executor", "slurm"], d));
+    assert!(out.contains("demo/r01: done (slurm)"), "{out}");
+    let serial = std::process::Command::new(env!("CARGO_BIN_EXE_calsim"))
+        .current_dir(d)
+        .args(["run", "ser", "--quiet"])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    ok(&serial);
+    let read = |dir: &str, axis: &str| -> serde_json::Value {
+        let p = d
+            .join(dir)
+            .join("demo/r01/flow/0")
+            .join(axis)
+            .join("transport.json");
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let logs = d.join("par/demo/r01/logs");
+    for axis in ["x", "z"] {
+        let (p, s) = (read("par", axis), read("ser", axis));
+        assert_eq!(p["solver_ranks"], 2, "{axis}: {p:#}");
+        assert_eq!(s["solver_ranks"], 1, "{axis}: {s:#}");
+        assert!(logs
+            .join(format!("flow-0-{axis}-decomposePar.log"))
+            .is_file());
+        let log =
+            std::fs::read_to_string(logs.join(format!("flow-0-{axis}-simpleFoam.log"))).unwrap();
+        assert!(log.contains("nProcs : 2"), "{axis}: {log}");
+        let rel = |k: &str| {
+            let (a, b) = (p[k].as_f64().unwrap(), s[k].as_f64().unwrap());
+            (a - b).abs() / b.abs()
+        };
+        // Measured: 1.2e-7 (permeability) and 1.9e-5 (streamline tortuosity, traced through
+        // the solved field); the bounds leave room for another MPI or OpenFOAM build.
+        assert!(rel("permeability_m2") < 1e-4, "{axis}: {p:#}\n{s:#}");
+        assert!(rel("tortuosity_hydraulic") < 1e-4, "{axis}");
+        assert!(rel("tortuosity_streamline") < 1e-3, "{axis}");
     }
 }

@@ -21,6 +21,7 @@
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
 use super::slurm_queue::query_array;
+use crate::case::{Case, FlowEngine};
 use crate::engine::tools::which;
 use crate::workflow::lock::RunLock;
 use crate::workflow::manifest::{write_atomic, write_failure, write_json_atomic, Manifest};
@@ -131,6 +132,24 @@ fn fail_items(rd: &RunDir, stage: Stage, why: &str) -> Result<()> {
     Ok(())
 }
 
+/// `--jobs` of a member's task of `stage`, as the script's words. Native engines run as many
+/// items at once as the task has CPUs, each on its share. OpenFOAM's flow items run one at a
+/// time instead, each on all of them as MPI ranks (`decomposePar`, `mpirun -np CPUS simpleFoam
+/// -parallel`: the ranks of a worker are its share of the cores); with the task's CPUs as
+/// workers each solve would get one rank and run serially, side by side, and Slurm's memory
+/// request, sized for one solve, would not hold. LIGGGHTS stays one process (its one item gets
+/// no ranks from `--jobs`): on the small beds of a study, two ranks ran each step several
+/// times slower, and a packing then depends on the rank count (docs/studies.md).
+fn task_jobs(stage: Stage, case: &Case, opts: &RunOptions) -> String {
+    let openfoam_flow =
+        stage == Stage::Flow && opts.flow.unwrap_or(case.flow.engine) != FlowEngine::Native;
+    if openfoam_flow {
+        "1".into()
+    } else {
+        "\"${SLURM_CPUS_PER_TASK:-1}\"".into()
+    }
+}
+
 /// The batch script of one stage: task i runs member i.
 fn write_script(
     study: &StudyDir,
@@ -143,6 +162,11 @@ fn write_script(
     let root = std::fs::canonicalize(&study.root).map_err(|e| Error::io(&study.root, e))?;
     let q = |s: &str| format!("'{}'", s.replace('\'', r"'\''"));
     let members: Vec<String> = index.members.iter().map(|m| q(&m.dir)).collect();
+    let jobs = index
+        .members
+        .iter()
+        .map(|m| Ok(task_jobs(stage, &load_resolved(&study.member(m))?, opts)))
+        .collect::<Result<Vec<_>>>()?;
     let mut args = vec![
         "run".to_string(),
         "\"${members[$SLURM_ARRAY_TASK_ID]}\"".to_string(),
@@ -150,7 +174,7 @@ fn write_script(
         "--stop-after".into(),
         stage.name().into(),
         "--jobs".into(),
-        "\"${SLURM_CPUS_PER_TASK:-1}\"".into(),
+        "\"${jobs[$SLURM_ARRAY_TASK_ID]}\"".into(),
     ];
     let engine =
         |flag: &str, v: Option<String>| v.map(|v| vec![flag.to_string(), v]).unwrap_or_default();
@@ -169,10 +193,11 @@ fn write_script(
         args.push("--force".into());
     }
     let script = format!(
-        "#!/bin/bash\n# calsim study {name}: stage {stage}, array task i = member i. Written by `calsim run --executor slurm`.\nset -euo pipefail\nmembers=({members})\ncd {root}\n# Native engines use the cores Slurm gave the task.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} {args}\n",
+        "#!/bin/bash\n# calsim study {name}: stage {stage}, array task i = member i. Written by `calsim run --executor slurm`.\nset -euo pipefail\nmembers=({members})\n# Items run at once per member: the task's CPUs, or 1 where an external engine takes them all as MPI ranks.\njobs=({jobs})\ncd {root}\n# Native engines use the cores Slurm gave the task; so do the MPI ranks of external ones.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} {args}\n",
         name = index.name,
         stage = stage.name(),
         members = members.join(" "),
+        jobs = jobs.join(" "),
         root = q(&root.display().to_string()),
         exe = q(&exe.display().to_string()),
         args = args.join(" "),
