@@ -472,6 +472,24 @@ fn slurm_task_of_two_cpus_runs_openfoam_on_two_ranks_like_serial() {
     {
         return;
     }
+    // A task of more CPUs than a node has is accepted and pends for ever (PartitionConfig).
+    let sinfo = std::process::Command::new("sinfo")
+        .args(["-h", "-o", "%c"])
+        .output()
+        .unwrap();
+    let node_cpus = String::from_utf8_lossy(&sinfo.stdout)
+        .lines()
+        .filter_map(|l| l.trim().parse::<usize>().ok())
+        .max()
+        .unwrap_or(0);
+    if node_cpus < 2 {
+        let why = format!(
+            "{test}: the cluster's nodes have {node_cpus} CPU(s), a task of 2 would never start"
+        );
+        assert!(!calsim::engine::tools::external_required(), "{why}");
+        eprintln!("skipping {why}");
+        return;
+    }
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     std::fs::write(d.join("m.toml"), MPI_STUDY).unwrap();
