@@ -12,6 +12,10 @@
 //! - A task whose dependency failed stays PENDING with reason
 //!   `DependencyNeverSatisfied` forever (Slurm 22.05): it is cancelled with `scancel`
 //!   and its member's items of that stage get a `failure.json` saying why.
+//! - So does a task Slurm will never start as submitted (pending with a reason of
+//!   [`super::slurm_queue::NEVER_STARTS`], e.g. `PartitionConfig` for more CPUs than a node
+//!   has): it and its member's later tasks are cancelled, and their items' `failure.json`
+//!   name the reason and what to change.
 //! - The job ids go to `STUDYDIR/slurm/jobs.json` ([`super::slurm_jobs`]) as soon as each array is submitted:
 //!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
 //!   to arrays still queued or running and to finished ones, and submits again only
@@ -20,7 +24,7 @@
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
-use super::slurm_queue::query_array;
+use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
 use crate::case::{Case, FlowEngine};
 use crate::engine::tools::which;
 use crate::workflow::lock::RunLock;
@@ -28,7 +32,7 @@ use crate::workflow::manifest::{write_atomic, write_failure, write_json_atomic, 
 use crate::workflow::run::{load_resolved, RunOptions};
 use crate::workflow::{format_degree, RunDir, Stage};
 use crate::{Error, Result};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
@@ -370,6 +374,23 @@ pub fn run_slurm(
         .filter_map(|s| jobs.arrays.iter().find(|a| a.stage == *s).cloned())
         .collect();
     let mut failures: BTreeMap<usize, String> = BTreeMap::new();
+    // Tasks (array index, task index) already cancelled: squeue may list one as pending
+    // for a moment after scancel, and it is cancelled and reported once.
+    let mut cancelled: BTreeSet<(usize, usize)> = BTreeSet::new();
+    // A job submitted to several partitions may show the reason of one while another could
+    // still run it: only a single partition's reason is taken as final.
+    let one_partition = !index
+        .slurm
+        .partition
+        .as_deref()
+        .is_some_and(|p| p.contains(','));
+    let cancel = |a: &ArrayRecord, i: usize| {
+        // Best effort: a task that ended meanwhile cannot be cancelled, and is reported anyway.
+        let _ = run_cmd(
+            Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
+            "scancel",
+        );
+    };
     loop {
         let mut all_done = true;
         for (k, a) in arrays.iter().enumerate() {
@@ -385,18 +406,44 @@ pub fn run_slurm(
             for (i, m) in members.iter().enumerate() {
                 let Some(t) = tasks.get(&i) else { continue };
                 let rd = RunDir::new(study.root.join(m));
-                if t.state == "PENDING" && t.reason == "DependencyNeverSatisfied" {
+                if cancelled.contains(&(k, i)) {
+                    continue;
+                }
+                if t.state == "PENDING" && t.reason == DEPENDENCY_NEVER_SATISFIED {
                     let before = k.checked_sub(1).map(|j| &arrays[j]);
                     let why = match before {
                         Some(b) => format!("cancelled: the {} job {}_{i} of this member did not complete (see {}), so this stage never starts", b.stage.name(), b.job_id, study.slurm_dir().join(format!("{}-{i}.out", b.stage.name())).display()),
                         None => "cancelled: its dependency never completes".into(),
                     };
-                    let _ = run_cmd(
-                        Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
-                        "scancel",
-                    );
+                    cancel(a, i);
+                    cancelled.insert((k, i));
                     fail_items(&rd, a.stage, &why)?;
                     on_event(&format!("{} {}_{i} ({m}): {why}", a.stage.name(), a.job_id));
+                    failures.entry(i).or_insert(why);
+                    continue;
+                }
+                if let Some((reason, fix)) = t.never_starts().filter(|_| one_partition) {
+                    let why = format!(
+                        "Slurm will never start the {} task {}_{i}: {reason} ({fix})",
+                        a.stage.name(),
+                        a.job_id
+                    );
+                    cancel(a, i);
+                    cancelled.insert((k, i));
+                    fail_items(&rd, a.stage, &why)?;
+                    on_event(&format!("{m}: {why}; cancelled"));
+                    // Its member's later tasks wait on it: cancelled now, rather than left
+                    // for Slurm to mark them DependencyNeverSatisfied.
+                    for (j, later) in arrays.iter().enumerate().skip(k + 1) {
+                        let after = format!(
+                            "cancelled: the {} task {}_{i} of this member never starts ({reason}), so this stage never starts",
+                            a.stage.name(),
+                            a.job_id
+                        );
+                        cancel(later, i);
+                        cancelled.insert((j, i));
+                        fail_items(&rd, later.stage, &after)?;
+                    }
                     failures.entry(i).or_insert(why);
                     continue;
                 }

@@ -7,7 +7,7 @@
 //! - [`executor_local`]: members concurrently on this machine, within the cores and memory.
 //! - [`executor_slurm`]: one Slurm job array per stage, per-task dependencies, reconnecting re-runs;
 //!   [`slurm_jobs`]: the arrays it submitted (`slurm/jobs.json`); [`slurm_queue`]: squeue's
-//!   states of an array.
+//!   states of an array, and the reasons after which Slurm never starts a task.
 //! - [`status`]: every member's items, with the Slurm task behind each ([`slurm_status`]).
 //! - [`collect`](mod@collect): each member's results, then [`aggregate`]: one table
 //!   with a row per member and degree, and mean / std / 95 % interval per property

@@ -2,7 +2,8 @@
 //! Slurm executor (which waits on the states) and `calsim status` (which shows them).
 //!
 //! - [`TaskState`]: the state and reason squeue prints for one array task, whether it has
-//!   ended ([`TaskState::finished`]) and completed ([`TaskState::ok`]).
+//!   ended ([`TaskState::finished`]) and completed ([`TaskState::ok`]), and whether Slurm will
+//!   ever start it ([`TaskState::never_starts`], from the reasons in [`NEVER_STARTS`]).
 //! - [`query_array`]: the states of every task of one array (`squeue -h -r -t all -j ID`;
 //!   `-t all` keeps ended tasks while `MinJobAge` holds them, `-r` gives one line per task).
 //! - [`parse_squeue`]: the parsing of its `%F|%K|%T|%r` lines, apart so it is tested without Slurm.
@@ -13,6 +14,57 @@ use std::process::Command;
 
 /// The squeue output format [`parse_squeue`] reads: array job id, task index, state, reason.
 const FORMAT: &str = "%F|%K|%T|%r";
+
+/// The pending reason of a task whose dependency failed: Slurm 22.05 leaves it pending for
+/// ever (without `kill_invalid_depend`). Its fix lies in the stage before, so the executor
+/// words its failure apart from the reasons in [`NEVER_STARTS`].
+pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
+
+/// Pending reasons after which Slurm (22.05) never starts the task as it was submitted, each
+/// with what to change. Slurm accepts such a job and keeps it pending until an administrator
+/// changes the cluster or the user changes or cancels the job, so the executor cancels it
+/// instead of waiting for ever. The meanings come from Slurm's manual (squeue(1) "JOB REASON
+/// CODES", resource_limits.html and job_reason_codes.html) and its source at
+/// slurm-22-05-8-1 (src/slurmctld):
+///
+/// - `PartitionConfig` ("the job violates some limit on the partition"): job_limits_check()
+///   in job_mgr.c gives it for every refusal of _part_access_check() other than time and node
+///   count, such as more CPUs than the partition's nodes have (measured here:
+///   `--cpus-per-task=3` on a 2-CPU node), a root-only or group-restricted partition; and
+///   node_scheduler.c says a job with it "can not be initiated until the partition's
+///   configuration changes".
+/// - `BadConstraints` ("never expected to be runnable"): job_scheduler.c sets it, and holds
+///   the job, when select_nodes() answers that the request "can never be satisfied" by any
+///   node (CPUs, memory, features).
+/// - `AccountNotAllowed`, `QOSNotAllowed`: partition_mgr.c sets them when the partition's
+///   AllowAccounts / DenyAccounts or AllowQos / DenyQos refuse the job's account or QOS.
+///
+/// Left out on purpose, because they clear without anyone touching the job:
+/// `PartitionTimeLimit` and `PartitionNodeLimit` (against the partition's *current* limits:
+/// sites lower MaxTime before a maintenance, and the node limit also stands for DOWN or
+/// DRAINED nodes); `InvalidAccount` and `InvalidQOS` (Slurm looks the association and QOS
+/// up again on every scheduling pass and clears them, e.g. once slurmctld has reached the
+/// accounting database after a restart); every `QOS*`/`Assoc*` limit (usage and running
+/// jobs change); holds, `Resources`, `Priority`, `Dependency`, `BeginTime`,
+/// `ReqNodeNotAvail`, `NodeDown`, `PartitionDown`.
+pub const NEVER_STARTS: &[(&str, &str)] = &[
+    (
+        "PartitionConfig",
+        "the task asks for more than the partition allows, such as more CPUs than any of its nodes has, or the partition does not admit this user: lower [slurm] cpus_per_task / mem, or use another partition",
+    ),
+    (
+        "BadConstraints",
+        "no node can ever satisfy the task's request (CPUs, memory, features): lower [slurm] cpus_per_task / mem, or drop the constraint from --slurm-args",
+    ),
+    (
+        "AccountNotAllowed",
+        "the partition does not admit the task's account: change [slurm] account, or use another partition",
+    ),
+    (
+        "QOSNotAllowed",
+        "the partition or the account does not admit the task's QOS: change the QOS in --slurm-args, or use another partition",
+    ),
+];
 
 /// The state of one array task.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -43,6 +95,17 @@ impl TaskState {
     /// The task ended with exit code 0.
     pub fn ok(&self) -> bool {
         self.state == "COMPLETED"
+    }
+
+    /// When Slurm will never start this pending task as submitted: its reason and what to
+    /// change (from [`NEVER_STARTS`]). `None` for every other state and reason, including
+    /// [`DEPENDENCY_NEVER_SATISFIED`].
+    pub fn never_starts(&self) -> Option<(&'static str, &'static str)> {
+        if self.state != "PENDING" {
+            return None;
+        }
+        let reason = self.reason.trim();
+        NEVER_STARTS.iter().copied().find(|(r, _)| *r == reason)
     }
 
     /// The reason, unless squeue printed none (it prints `None` for most running and ended tasks).
@@ -111,6 +174,53 @@ mod tests {
         assert!(t("COMPLETED").finished() && t("COMPLETED").ok());
         assert!(t("FAILED").finished() && !t("FAILED").ok());
         assert!(t("CANCELLED").finished() && t("TIMEOUT").finished());
+    }
+
+    #[test]
+    fn reasons_after_which_slurm_never_starts_a_task() {
+        let t = |state: &str, reason: &str| TaskState {
+            state: state.into(),
+            reason: reason.into(),
+        };
+        for r in [
+            "PartitionConfig",
+            "BadConstraints",
+            "AccountNotAllowed",
+            "QOSNotAllowed",
+        ] {
+            let (reason, fix) = t("PENDING", r).never_starts().unwrap();
+            assert_eq!(reason, r);
+            assert!(!fix.is_empty());
+        }
+        let (_, fix) = t("PENDING", "PartitionConfig").never_starts().unwrap();
+        assert!(fix.contains("cpus_per_task"), "{fix}");
+        // Transient, or cleared by Slurm itself: keep waiting.
+        for r in [
+            "PartitionTimeLimit",
+            "PartitionNodeLimit",
+            "InvalidAccount",
+            "InvalidQOS",
+            "QOSMaxJobsPerUserLimit",
+            "AssocGrpCpuLimit",
+            "QOSJobLimit",
+            "Resources",
+            "Priority",
+            "Dependency",
+            "BeginTime",
+            "JobHeldUser",
+            "JobHeldAdmin",
+            "ReqNodeNotAvail",
+            "NodeDown",
+            "PartitionDown",
+            "None",
+            "",
+            DEPENDENCY_NEVER_SATISFIED,
+        ] {
+            assert_eq!(t("PENDING", r).never_starts(), None, "{r}");
+        }
+        // Once cancelled, squeue keeps the reason; the task has ended, not pending.
+        assert_eq!(t("CANCELLED", "PartitionConfig").never_starts(), None);
+        assert!(t("PENDING", " BadConstraints ").never_starts().is_some());
     }
 
     #[test]
