@@ -15,7 +15,8 @@
 //! - So does a task Slurm will never start as submitted (pending with a reason of
 //!   [`super::slurm_queue::NEVER_STARTS`], e.g. `PartitionConfig` for more CPUs than a node
 //!   has): it and its member's later tasks are cancelled, and their items' `failure.json`
-//!   name the reason and what to change.
+//!   name the reason and what to change. Before submitting, [`super::slurm_fit`] refuses
+//!   (exit 2) a `cpus_per_task` larger than any node of the partition, when `sinfo` says so.
 //! - The job ids go to `STUDYDIR/slurm/jobs.json` ([`super::slurm_jobs`]) as soon as each array is submitted:
 //!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
 //!   to arrays still queued or running and to finished ones, and submits again only
@@ -23,6 +24,7 @@
 //! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
+use super::slurm_fit::{check_cpus_fit, partition};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
 use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
 use crate::case::{Case, FlowEngine};
@@ -318,6 +320,7 @@ pub fn run_slurm(
     if index.members.is_empty() {
         return Ok(Vec::new());
     }
+    check_cpus_fit(study, index, extra)?;
     let _lock = RunLock::acquire(&study.lock())?;
     let dir = study.slurm_dir();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
@@ -379,11 +382,7 @@ pub fn run_slurm(
     let mut cancelled: BTreeSet<(usize, usize)> = BTreeSet::new();
     // A job submitted to several partitions may show the reason of one while another could
     // still run it: only a single partition's reason is taken as final.
-    let one_partition = !index
-        .slurm
-        .partition
-        .as_deref()
-        .is_some_and(|p| p.contains(','));
+    let one_partition = !partition(&index.slurm, extra).is_some_and(|p| p.contains(','));
     let cancel = |a: &ArrayRecord, i: usize| {
         // Best effort: a task that ended meanwhile cannot be cancelled, and is reported anyway.
         let _ = run_cmd(

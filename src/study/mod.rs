@@ -7,7 +7,8 @@
 //! - [`executor_local`]: members concurrently on this machine, within the cores and memory.
 //! - [`executor_slurm`]: one Slurm job array per stage, per-task dependencies, reconnecting re-runs;
 //!   [`slurm_jobs`]: the arrays it submitted (`slurm/jobs.json`); [`slurm_queue`]: squeue's
-//!   states of an array, and the reasons after which Slurm never starts a task.
+//!   states of an array, and the reasons after which Slurm never starts a task;
+//!   [`slurm_fit`]: `sinfo`'s check that a task's CPUs fit on a node.
 //! - [`status`]: every member's items, with the Slurm task behind each ([`slurm_status`]).
 //! - [`collect`](mod@collect): each member's results, then [`aggregate`]: one table
 //!   with a row per member and degree, and mean / std / 95 % interval per property
@@ -22,6 +23,7 @@ pub mod executor_slurm;
 pub mod file;
 pub mod index;
 pub mod prepare;
+pub mod slurm_fit;
 pub mod slurm_jobs;
 pub mod slurm_queue;
 pub mod slurm_status;
