@@ -9,6 +9,10 @@
 //!   dependency-pending arrays, then completed ones; and, with a stand-in squeue (no Slurm
 //!   needed), failed tasks, tasks that left the queue, no squeue on PATH and a failing squeue.
 //! - A task of two CPUs with `--flow openfoam`: two MPI ranks per solve, the serial numbers.
+//! - A task of more CPUs than any node has: refused before submitting when `sinfo` says so
+//!   (exit 2), else cancelled once Slurm shows it `PENDING(PartitionConfig)` (exit 1,
+//!   `failure.json` naming the reason and the fix); and, with a stand-in squeue, a task
+//!   pending with `BadConstraints` cancelled with its member's later task.
 //!
 //! Needs `sbatch` and a running cluster (`scripts/start-slurm.sh`; `.ci/run` starts
 //! one), and OpenFOAM with `mpirun` for the MPI test: each skips with a reason when its
@@ -533,4 +537,214 @@ fn slurm_task_of_two_cpus_runs_openfoam_on_two_ranks_like_serial() {
         assert!(rel("tortuosity_hydraulic") < 1e-4, "{axis}");
         assert!(rel("tortuosity_streamline") < 1e-3, "{axis}");
     }
+}
+
+/// `calsim ARGS` in `d` under the search path `path`, killed (and the test failed) when it
+/// has not ended within `limit`: these tests are about calsim not waiting for ever.
+fn run_bounded(
+    d: &Path,
+    args: &[&str],
+    path: Option<&Path>,
+    limit: Duration,
+) -> std::process::Output {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_calsim"));
+    cmd.current_dir(d)
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    if let Some(p) = path {
+        cmd.env("PATH", p);
+    }
+    let mut child = cmd.spawn().unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let o = child.wait_with_output().unwrap();
+            panic!(
+                "calsim {args:?} still running after {limit:?}:\n{}",
+                text(&o)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// The job ids in a study's `jobs.json`, if it has one.
+fn job_ids(d: &Path, name: &str) -> Vec<String> {
+    let p = d.join(name).join("slurm/jobs.json");
+    let Ok(t) = std::fs::read_to_string(p) else {
+        return Vec::new();
+    };
+    let v: serde_json::Value = serde_json::from_str(&t).unwrap_or_default();
+    v["arrays"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|a| a["job_id"].as_str().map(str::to_string))
+        .collect()
+}
+
+/// On the real cluster, a study whose tasks ask for one CPU more than the largest node has:
+/// with `sinfo` on PATH, `calsim run` refuses it before submitting (exit 2, naming the field
+/// and the node's CPUs); with only sbatch, squeue and scancel on PATH, Slurm accepts the tasks
+/// and shows them `PENDING(PartitionConfig)`, and the executor cancels them and their
+/// member's later tasks (exit 1, `failure.json` naming the reason and the fix). Each within 60 s.
+#[test]
+fn slurm_task_larger_than_any_node_is_refused_or_cancelled() {
+    let test = "slurm_task_larger_than_any_node_is_refused_or_cancelled";
+    let Some(sbatch) = require_or_skip("sbatch", test) else {
+        return;
+    };
+    let (Some(squeue), Some(scancel), Some(_)) = (
+        require_or_skip("squeue", test),
+        require_or_skip("scancel", test),
+        require_or_skip("sinfo", test),
+    ) else {
+        return;
+    };
+    let sinfo = std::process::Command::new("sinfo")
+        .args(["-h", "-o", "%P|%c"])
+        .output()
+        .unwrap();
+    let node_cpus = String::from_utf8_lossy(&sinfo.stdout)
+        .lines()
+        .filter(|l| l.split('|').next().is_some_and(|p| p.ends_with('*')))
+        .filter_map(|l| l.split('|').nth(1)?.trim().parse::<u32>().ok())
+        .max()
+        .expect("sinfo names the default partition and its nodes' CPUs");
+    let too_many = node_cpus + 1;
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let study = STUDY.replace("cpus_per_task = 1", &format!("cpus_per_task = {too_many}"));
+    std::fs::write(d.join("big.toml"), &study).unwrap();
+    ok(&calsim(&["prepare", "big.toml", "-o", "big"], d));
+    let limit = Duration::from_secs(60);
+
+    // sinfo on PATH: refused before anything is submitted.
+    let o = run_bounded(d, &["run", "big", "--executor", "slurm"], None, limit);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        err.contains(&format!("slurm.cpus_per_task = {too_many}"))
+            && err.contains(&format!("has {node_cpus} CPUs"))
+            && err.contains("big.toml"),
+        "{err}"
+    );
+    assert!(job_ids(d, "big").is_empty(), "nothing submitted");
+
+    // No sinfo: submitted, seen pending for ever, cancelled.
+    let bin = d.join("slurm-bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    for tool in [&sbatch, &squeue, &scancel] {
+        std::os::unix::fs::symlink(tool, bin.join(tool.file_name().unwrap())).unwrap();
+    }
+    let start = Instant::now();
+    let o = run_bounded(d, &["run", "big", "--executor", "slurm"], Some(&bin), limit);
+    let _cancel = CancelOnDrop(job_ids(d, "big"));
+    let took = start.elapsed();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(text(&o).contains("PartitionConfig"), "{}", text(&o));
+    let dem = std::fs::read_to_string(d.join("big/demo/r01/dem/failure.json")).unwrap();
+    assert!(
+        dem.contains("Slurm will never start the dem task")
+            && dem.contains("PartitionConfig")
+            && dem.contains("cpus_per_task"),
+        "{dem}"
+    );
+    for later in ["pore/0", "pore/30", "flow/0/z", "flow/30/z"] {
+        let f = std::fs::read_to_string(d.join("big/demo/r02").join(later).join("failure.json"))
+            .unwrap();
+        assert!(f.contains("never starts (PartitionConfig)"), "{later}: {f}");
+    }
+    // Nothing of the study is left in the queue but cancelled tasks.
+    for id in job_ids(d, "big") {
+        let q = std::process::Command::new("squeue")
+            .args(["-h", "-r", "-t", "all", "-j", &id, "-o", "%T"])
+            .output()
+            .unwrap();
+        let states = String::from_utf8_lossy(&q.stdout);
+        assert!(
+            states.lines().all(|l| l.trim() == "CANCELLED"),
+            "{id}: {states}"
+        );
+    }
+    eprintln!("{test}: cancelled {took:?} after submitting");
+}
+
+/// No Slurm needed: stand-ins for sbatch, squeue and scancel. The DEM array completes; member
+/// r01's pore task pends with `BadConstraints` (Slurm's "never expected to be runnable"), its
+/// flow task on that dependency. calsim cancels both (and only those), writes their items'
+/// `failure.json`, lets r02 finish, and exits 1. Without sinfo on PATH the CPU check is skipped.
+#[test]
+fn slurm_executor_cancels_a_task_slurm_never_starts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    prepare(d, "bad");
+    let bin = d.join("fake-slurm");
+    let state = d.join("fake-state");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(&state).unwrap();
+    let s = state.display();
+    // Shell builtins only: PATH holds nothing but these three.
+    write_script(
+        &bin.join("sbatch"),
+        &format!(
+            "n=200\n[ -f '{s}/next' ] && read n < '{s}/next'\necho $((n + 1)) > '{s}/next'\necho \"$n\"\n"
+        ),
+    );
+    write_script(
+        &bin.join("scancel"),
+        &format!("for a in \"$@\"; do : > '{s}/cancelled-'\"$a\"; echo \"$a\" >> '{s}/scancel.log'; done\n"),
+    );
+    // `squeue -h -r -t all -j ID -o FORMAT`: the id is the sixth argument.
+    write_script(
+        &bin.join("squeue"),
+        &format!(
+            r#"task() {{ if [ -e '{s}/cancelled-'"$1_$2" ]; then echo "$1|$2|CANCELLED|$3"; else echo "$1|$2|PENDING|$3"; fi; }}
+case "$6" in
+  200) printf '200|0|COMPLETED|None\n200|1|COMPLETED|None\n' ;;
+  201) task 201 0 BadConstraints; echo '201|1|COMPLETED|None' ;;
+  202) task 202 0 Dependency; echo '202|1|COMPLETED|None' ;;
+  *) echo 'slurm_load_jobs error: Invalid job id specified' >&2; exit 1 ;;
+esac
+"#
+        ),
+    );
+    let o = run_bounded(
+        d,
+        &["run", "bad", "--executor", "slurm"],
+        Some(&bin),
+        Duration::from_secs(60),
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("demo/r02: done (slurm)"), "{out}");
+    assert!(
+        out.contains(
+            "demo/r01: failed: Slurm will never start the pore task 201_0: BadConstraints"
+        ),
+        "{out}"
+    );
+    let scancels = std::fs::read_to_string(state.join("scancel.log")).unwrap();
+    assert_eq!(scancels, "201_0\n202_0\n", "each once, only r01's");
+    let r01 = d.join("bad/demo/r01");
+    for item in ["pore/0", "pore/30"] {
+        let f = std::fs::read_to_string(r01.join(item).join("failure.json")).unwrap();
+        assert!(
+            f.contains("BadConstraints") && f.contains("no node can ever satisfy"),
+            "{item}: {f}"
+        );
+    }
+    let flow = std::fs::read_to_string(r01.join("flow/30/z/failure.json")).unwrap();
+    assert!(
+        flow.contains("the pore task 201_0 of this member never starts (BadConstraints)"),
+        "{flow}"
+    );
+    assert!(
+        !r01.join("dem/failure.json").exists(),
+        "the DEM task completed"
+    );
+    assert!(!d.join("bad/demo/r02/pore/0/failure.json").exists());
 }
