@@ -6,84 +6,41 @@
 //!   already finished are skipped as current). Task i of a stage depends on task i
 //!   of the stage before with `--dependency=aftercorr:<array>` (the per-task form of
 //!   `afterok`), so a failed member stops only its own later stages.
-//! - State comes from `squeue -r -t all` (one line per array task, finished ones
-//!   included while `MinJobAge` keeps them): `sacct` says nothing without accounting,
-//!   and `sbatch --wait` polls coarsely.
+//! - State comes from `squeue -r -t all` ([`super::slurm_queue`]; one line per array task,
+//!   finished ones included while `MinJobAge` keeps them): `sacct` says nothing without
+//!   accounting, and `sbatch --wait` polls coarsely.
 //! - A task whose dependency failed stays PENDING with reason
 //!   `DependencyNeverSatisfied` forever (Slurm 22.05): it is cancelled with `scancel`
 //!   and its member's items of that stage get a `failure.json` saying why.
-//! - The job ids go to `STUDYDIR/slurm/jobs.json` as soon as each array is submitted:
+//! - So does a task Slurm will never start as submitted (pending with a reason of
+//!   [`super::slurm_queue::NEVER_STARTS`], e.g. `PartitionConfig` for more CPUs than a node
+//!   has): it and its member's later tasks are cancelled, and their items' `failure.json`
+//!   name the reason and what to change. Before submitting, [`super::slurm_fit`] refuses
+//!   (exit 2) a `cpus_per_task` larger than any node of the partition, when `sinfo` says so.
+//! - The job ids go to `STUDYDIR/slurm/jobs.json` ([`super::slurm_jobs`]) as soon as each array is submitted:
 //!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
 //!   to arrays still queued or running and to finished ones, and submits again only
 //!   the stages whose array failed, was cancelled or is unknown to Slurm.
 //! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
+use super::slurm_fit::{check_cpus_fit, partition};
+use super::slurm_jobs::{ArrayRecord, JobsFile};
+use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
+use crate::case::{Case, FlowEngine};
 use crate::engine::tools::which;
 use crate::workflow::lock::RunLock;
-use crate::workflow::manifest::{
-    read_json, write_atomic, write_failure, write_json_atomic, Manifest,
-};
+use crate::workflow::manifest::{write_atomic, write_failure, write_json_atomic, Manifest};
 use crate::workflow::run::{load_resolved, RunOptions};
 use crate::workflow::{format_degree, RunDir, Stage};
 use crate::{Error, Result};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
 
 /// How often the queue is polled.
 const POLL: Duration = Duration::from_millis(1000);
-
-/// One submitted job array.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ArrayRecord {
-    pub stage: Stage,
-    pub job_id: String,
-    /// Member directories, by task index.
-    pub members: Vec<String>,
-    /// The array this one depends on (task by task).
-    pub after: Option<String>,
-    /// The `sbatch` command line.
-    pub command: Vec<String>,
-}
-
-/// `STUDYDIR/slurm/jobs.json`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct JobsFile {
-    /// Current array per stage (earlier submissions in `history`).
-    pub arrays: Vec<ArrayRecord>,
-    #[serde(default)]
-    pub history: Vec<ArrayRecord>,
-}
-
-/// The state of one array task.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct TaskState {
-    pub state: String,
-    pub reason: String,
-}
-
-impl TaskState {
-    fn finished(&self) -> bool {
-        !matches!(
-            self.state.as_str(),
-            "PENDING"
-                | "RUNNING"
-                | "CONFIGURING"
-                | "COMPLETING"
-                | "SUSPENDED"
-                | "REQUEUED"
-                | "RESIZING"
-                | "SIGNALING"
-                | "STAGE_OUT"
-        )
-    }
-    fn ok(&self) -> bool {
-        self.state == "COMPLETED"
-    }
-}
 
 /// What the executor needs from the environment: the Slurm commands.
 fn require_tools() -> Result<()> {
@@ -114,42 +71,6 @@ fn run_cmd(cmd: &mut Command, what: &str) -> Result<String> {
         });
     }
     Ok(String::from_utf8_lossy(&out.stdout).into_owned())
-}
-
-/// States of the tasks of `job_id` by task index; `None` when Slurm does not know the job.
-pub fn query_array(job_id: &str) -> Result<Option<BTreeMap<usize, TaskState>>> {
-    let out = Command::new("squeue")
-        .args(["-h", "-r", "-t", "all", "-j", job_id, "-o", "%F|%K|%T|%r"])
-        .output()
-        .map_err(|e| Error::stage("slurm", format!("cannot run squeue: {e}")))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        if err.contains("Invalid job id") {
-            return Ok(None);
-        }
-        return Err(Error::stage(
-            "slurm",
-            format!("squeue -j {job_id} failed: {err}"),
-        ));
-    }
-    let mut tasks = BTreeMap::new();
-    for line in text.lines() {
-        let f: Vec<&str> = line.trim().split('|').collect();
-        if f.len() < 4 || f[0] != job_id {
-            continue;
-        }
-        if let Ok(i) = f[1].parse::<usize>() {
-            tasks.insert(
-                i,
-                TaskState {
-                    state: f[2].to_string(),
-                    reason: f[3].to_string(),
-                },
-            );
-        }
-    }
-    Ok((!tasks.is_empty()).then_some(tasks))
 }
 
 /// The stages a run goes through, in order (cell only when some member runs it).
@@ -217,6 +138,24 @@ fn fail_items(rd: &RunDir, stage: Stage, why: &str) -> Result<()> {
     Ok(())
 }
 
+/// `--jobs` of a member's task of `stage`, as the script's words. Native engines run as many
+/// items at once as the task has CPUs, each on its share. OpenFOAM's flow items run one at a
+/// time instead, each on all of them as MPI ranks (`decomposePar`, `mpirun -np CPUS simpleFoam
+/// -parallel`: the ranks of a worker are its share of the cores); with the task's CPUs as
+/// workers each solve would get one rank and run serially, side by side, and Slurm's memory
+/// request, sized for one solve, would not hold. LIGGGHTS stays one process (its one item gets
+/// no ranks from `--jobs`): on the small beds of a study, two ranks ran each step several
+/// times slower, and a packing then depends on the rank count (docs/studies.md).
+fn task_jobs(stage: Stage, case: &Case, opts: &RunOptions) -> String {
+    let openfoam_flow =
+        stage == Stage::Flow && opts.flow.unwrap_or(case.flow.engine) != FlowEngine::Native;
+    if openfoam_flow {
+        "1".into()
+    } else {
+        "\"${SLURM_CPUS_PER_TASK:-1}\"".into()
+    }
+}
+
 /// The batch script of one stage: task i runs member i.
 fn write_script(
     study: &StudyDir,
@@ -229,6 +168,11 @@ fn write_script(
     let root = std::fs::canonicalize(&study.root).map_err(|e| Error::io(&study.root, e))?;
     let q = |s: &str| format!("'{}'", s.replace('\'', r"'\''"));
     let members: Vec<String> = index.members.iter().map(|m| q(&m.dir)).collect();
+    let jobs = index
+        .members
+        .iter()
+        .map(|m| Ok(task_jobs(stage, &load_resolved(&study.member(m))?, opts)))
+        .collect::<Result<Vec<_>>>()?;
     let mut args = vec![
         "run".to_string(),
         "\"${members[$SLURM_ARRAY_TASK_ID]}\"".to_string(),
@@ -236,7 +180,7 @@ fn write_script(
         "--stop-after".into(),
         stage.name().into(),
         "--jobs".into(),
-        "\"${SLURM_CPUS_PER_TASK:-1}\"".into(),
+        "\"${jobs[$SLURM_ARRAY_TASK_ID]}\"".into(),
     ];
     let engine =
         |flag: &str, v: Option<String>| v.map(|v| vec![flag.to_string(), v]).unwrap_or_default();
@@ -255,10 +199,11 @@ fn write_script(
         args.push("--force".into());
     }
     let script = format!(
-        "#!/bin/bash\n# calsim study {name}: stage {stage}, array task i = member i. Written by `calsim run --executor slurm`.\nset -euo pipefail\nmembers=({members})\ncd {root}\n# Native engines use the cores Slurm gave the task.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} {args}\n",
+        "#!/bin/bash\n# calsim study {name}: stage {stage}, array task i = member i. Written by `calsim run --executor slurm`.\nset -euo pipefail\nmembers=({members})\n# Items run at once per member: the task's CPUs, or 1 where an external engine takes them all as MPI ranks.\njobs=({jobs})\ncd {root}\n# Native engines use the cores Slurm gave the task; so do the MPI ranks of external ones.\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {exe} {args}\n",
         name = index.name,
         stage = stage.name(),
         members = members.join(" "),
+        jobs = jobs.join(" "),
         root = q(&root.display().to_string()),
         exe = q(&exe.display().to_string()),
         args = args.join(" "),
@@ -375,15 +320,12 @@ pub fn run_slurm(
     if index.members.is_empty() {
         return Ok(Vec::new());
     }
+    check_cpus_fit(study, index, extra)?;
     let _lock = RunLock::acquire(&study.lock())?;
     let dir = study.slurm_dir();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-    let jobs_path = dir.join("jobs.json");
-    let mut jobs: JobsFile = if jobs_path.is_file() {
-        read_json(&jobs_path)?
-    } else {
-        JobsFile::default()
-    };
+    let jobs_path = JobsFile::path(study);
+    let mut jobs = JobsFile::load(study)?.unwrap_or_default();
     let members: Vec<String> = index.members.iter().map(|m| m.dir.clone()).collect();
     let stages = stages(study, index, opts)?;
 
@@ -435,6 +377,19 @@ pub fn run_slurm(
         .filter_map(|s| jobs.arrays.iter().find(|a| a.stage == *s).cloned())
         .collect();
     let mut failures: BTreeMap<usize, String> = BTreeMap::new();
+    // Tasks (array index, task index) already cancelled: squeue may list one as pending
+    // for a moment after scancel, and it is cancelled and reported once.
+    let mut cancelled: BTreeSet<(usize, usize)> = BTreeSet::new();
+    // A job submitted to several partitions may show the reason of one while another could
+    // still run it: only a single partition's reason is taken as final.
+    let one_partition = !partition(&index.slurm, extra).is_some_and(|p| p.contains(','));
+    let cancel = |a: &ArrayRecord, i: usize| {
+        // Best effort: a task that ended meanwhile cannot be cancelled, and is reported anyway.
+        let _ = run_cmd(
+            Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
+            "scancel",
+        );
+    };
     loop {
         let mut all_done = true;
         for (k, a) in arrays.iter().enumerate() {
@@ -450,18 +405,44 @@ pub fn run_slurm(
             for (i, m) in members.iter().enumerate() {
                 let Some(t) = tasks.get(&i) else { continue };
                 let rd = RunDir::new(study.root.join(m));
-                if t.state == "PENDING" && t.reason == "DependencyNeverSatisfied" {
+                if cancelled.contains(&(k, i)) {
+                    continue;
+                }
+                if t.state == "PENDING" && t.reason == DEPENDENCY_NEVER_SATISFIED {
                     let before = k.checked_sub(1).map(|j| &arrays[j]);
                     let why = match before {
                         Some(b) => format!("cancelled: the {} job {}_{i} of this member did not complete (see {}), so this stage never starts", b.stage.name(), b.job_id, study.slurm_dir().join(format!("{}-{i}.out", b.stage.name())).display()),
                         None => "cancelled: its dependency never completes".into(),
                     };
-                    let _ = run_cmd(
-                        Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
-                        "scancel",
-                    );
+                    cancel(a, i);
+                    cancelled.insert((k, i));
                     fail_items(&rd, a.stage, &why)?;
                     on_event(&format!("{} {}_{i} ({m}): {why}", a.stage.name(), a.job_id));
+                    failures.entry(i).or_insert(why);
+                    continue;
+                }
+                if let Some((reason, fix)) = t.never_starts().filter(|_| one_partition) {
+                    let why = format!(
+                        "Slurm will never start the {} task {}_{i}: {reason} ({fix})",
+                        a.stage.name(),
+                        a.job_id
+                    );
+                    cancel(a, i);
+                    cancelled.insert((k, i));
+                    fail_items(&rd, a.stage, &why)?;
+                    on_event(&format!("{m}: {why}; cancelled"));
+                    // Its member's later tasks wait on it: cancelled now, rather than left
+                    // for Slurm to mark them DependencyNeverSatisfied.
+                    for (j, later) in arrays.iter().enumerate().skip(k + 1) {
+                        let after = format!(
+                            "cancelled: the {} task {}_{i} of this member never starts ({reason}), so this stage never starts",
+                            a.stage.name(),
+                            a.job_id
+                        );
+                        cancel(later, i);
+                        cancelled.insert((j, i));
+                        fail_items(&rd, later.stage, &after)?;
+                    }
                     failures.entry(i).or_insert(why);
                     continue;
                 }
@@ -543,17 +524,5 @@ mod tests {
         );
         let a = sbatch_args(&s, Stage::Dem, &[m], None).unwrap();
         assert!(!a.iter().any(|x| x.starts_with("--mem")), "{a:?}");
-    }
-
-    #[test]
-    fn task_states() {
-        let t = |s: &str| TaskState {
-            state: s.into(),
-            reason: String::new(),
-        };
-        assert!(!t("PENDING").finished() && !t("RUNNING").finished());
-        assert!(t("COMPLETED").finished() && t("COMPLETED").ok());
-        assert!(t("FAILED").finished() && !t("FAILED").ok());
-        assert!(t("CANCELLED").finished() && t("TIMEOUT").finished());
     }
 }
