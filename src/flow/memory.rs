@@ -7,15 +7,22 @@
 //! pressure-Poisson multigrid hierarchies, three full-grid scratch buffers, the compact index
 //! tables, the temporaries of BFBt and of the multigrid cycles, the image and its masks), a
 //! part per unknown (open face or fluid cell: seven compact `f64` Krylov vectors and the
-//! `f32` right-hand side, `src/flow/compact.rs`), and the process's own. The byte counts per
-//! cell are those of docs/performance.md ("Memory of the Stokes solve", 256³), where the
-//! estimate is checked against measured peaks.
+//! `f32` right-hand side, `src/flow/compact.rs`), and a fixed part: the process's own and
+//! what a run over several directions holds on top of one direction's peak (see
+//! [`BYTES_BASE`]). The byte counts per cell and unknown are those of docs/performance.md
+//! ("Memory of the Stokes solve", 256³); "Memory estimate against measured peaks" there
+//! checks the estimate against the peak RSS of `calsim transport` along x alone and along
+//! x, y, z (`scripts/memory-estimate-check.sh`).
 //!
 //! Why `return_freed_memory`: the big vectors of a solve are mapped and unmapped on their
 //! own, but glibc keeps the freed medium-sized blocks (coarse multigrid levels, row and plane
 //! buffers of the rayon workers) in its per-thread arenas. Over the three directions of one
 //! `calsim transport` run that retained memory added to the next solve's peak: 256³ peaked at
-//! 3.98 GiB for x, y and z against 3.33 GiB for x alone.
+//! 3.98 GiB for x, y and z against 3.33 GiB for x alone. It does not undo all of it: glibc
+//! raises its mmap threshold to the size of a freed mapped block (up to 32 MiB), so at
+//! medium sizes, where a solve's vectors lie under that bound, the next direction's vectors
+//! come from the arenas and a run over x, y and z still peaks above x alone
+//! (docs/performance.md, "Memory estimate against measured peaks").
 
 use crate::model::{Axis, VoxelGrid};
 
@@ -23,8 +30,15 @@ use crate::model::{Axis, VoxelGrid};
 const BYTES_PER_CELL: u64 = 112;
 /// Bytes per unknown: seven compact `f64` vectors (MINRES' six and x) and the `f32` rhs.
 const BYTES_PER_UNKNOWN: u64 = 7 * 8 + 4;
-/// The process without a solve: code, thread stacks, allocator arenas.
-const BYTES_BASE: u64 = 64 << 20;
+/// The fixed part: the process without a solve (code, thread stacks, allocator arenas) and
+/// what a run over several directions adds to one direction's peak. `calsim transport`
+/// checks the largest direction against the limit, but with two or more axes the kept
+/// periodic system (`NativeStokes::keeping_system`) is held through the tracer and τ_f and
+/// into the next direction's start, and glibc keeps some of the freed blocks under its mmap
+/// threshold in its arenas. That excess is bounded rather than per cell (most of the
+/// difference at 128³, little of it at 256³), so it goes here, where it does not inflate the
+/// estimate of the large images the check is for.
+const BYTES_BASE: u64 = 128 << 20;
 
 /// Estimated peak bytes of a native solve of `grid` along `axis`, with `reservoir` open
 /// layers added at each end (0 for a periodic drive): counts the pore cells and the open faces
