@@ -11,21 +11,35 @@
 //!   native self-spread above the tolerance, `docs/dem.md`). All four were judged
 //!   and within 1.3 % when measured, but the bed is chaotic before it jams, so
 //!   that is not pinned;
-//! - the streamline tortuosities pass. At 30 % the bulk region's throats are one
-//!   or two voxels wide, so there the test allows up to 3 % (0.5 % measured at 16
-//!   voxels per diameter, 1.4 % at the earlier 10);
+//! - the streamline tortuosities pass (within the 1 % tolerance; at most 0.8 % was
+//!   measured);
 //! - the permeability does not reach the 2 % engine agreement at the demo's 16
 //!   voxels per particle diameter. The native MAC scheme and OpenFOAM's
 //!   collocated scheme differ at throats one or two voxels wide: native is
 //!   higher by 4.5–8.8 % along x and y and 7.0–17.7 % along z, and the gap halves
 //!   with each halving of the voxel. The test pins that state: crossval exits 3
-//!   naming only permeability rows, native above OpenFOAM in each by less than
-//!   25 %, and prints the resolution note. Once the gap closes it expects exit 0.
+//!   naming only permeability rows, and prints the resolution note. Every gap is
+//!   the one the doc's table gives ([`DOCUMENTED_K_GAP_PCT`]) within one percentage
+//!   point: both engines are deterministic on one input, so a gap that moves means
+//!   the table in the doc no longer describes the software.
 
 mod common;
 use common::*;
 
 use calsim::engine::tools::require_or_skip;
+
+/// native / OpenFOAM − 1 of the bulk K, in per cent, at 0 / 10 / 20 / 30 % (rows) along
+/// x / y / z (columns): the table "At the defaults" of `docs/validation-openfoam.md`.
+const DOCUMENTED_K_GAP_PCT: [[f64; 3]; 4] = [
+    [4.7, 4.5, 7.0],
+    [5.7, 5.2, 8.5],
+    [7.0, 7.3, 11.3],
+    [8.8, 8.5, 17.7],
+];
+/// How far (percentage points) a measured gap may lie from the documented one: the table
+/// rounds to 0.1, and the allowance leaves room for a different floating-point order in an
+/// external solver build, not for a change of method.
+const GAP_ALLOWANCE_PCT: f64 = 1.0;
 
 #[test]
 fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {
@@ -69,26 +83,43 @@ fn crossval_on_the_demo_dem_and_tau_pass_k_gap_is_pinned() {
             assert!(r["pass"] == true || r["unresolvable"] == true, "{r}");
         }
     }
-    // Flow part: τ passes everywhere; K is native-high by less than 25 %.
+    // Flow part: τ passes everywhere; every K gap is the documented one.
+    let mut gaps = Vec::new();
     for r in flow_rows {
         let q = r["quantity"].as_str().unwrap();
         match q {
-            // The bulk region at 30 % (porosity about 0.2, throats one or two voxels wide) is
-            // where the two fields differ most; elsewhere τ is within the 1 % tolerance.
-            "tortuosity_streamline" if r["degree_pct"].as_f64() == Some(30.0) => {
-                let d = r["rel_diff"].as_f64().unwrap();
-                assert!(d.abs() < 0.03, "{r}");
-            }
             "tortuosity_streamline" => assert_eq!(r["pass"], true, "{r}"),
             "permeability_m2" => {
                 let (n, e) = (
                     r["native"].as_f64().unwrap(),
                     r["external"].as_f64().unwrap(),
                 );
-                assert!(n > e && n / e - 1.0 < 0.25, "{r}");
+                let degree = r["degree_pct"].as_f64().unwrap();
+                let row = [0.0, 10.0, 20.0, 30.0]
+                    .iter()
+                    .position(|&d| d == degree)
+                    .unwrap_or_else(|| panic!("unexpected degree: {r}"));
+                let col = ["x", "y", "z"]
+                    .iter()
+                    .position(|&a| r["direction"] == a)
+                    .unwrap_or_else(|| panic!("unexpected direction: {r}"));
+                let gap = 100.0 * (n / e - 1.0);
+                let documented = DOCUMENTED_K_GAP_PCT[row][col];
+                println!(
+                    "K gap at {degree} % along {}: {gap:+.2} % (documented {documented:+.1} %)",
+                    r["direction"]
+                );
+                gaps.push((gap, documented, r.clone()));
             }
             other => panic!("unexpected flow quantity {other}"),
         }
+    }
+    assert_eq!(gaps.len(), 12, "{out}");
+    for (gap, documented, r) in &gaps {
+        assert!(
+            (gap - documented).abs() < GAP_ALLOWANCE_PCT,
+            "K gap {gap:+.2} % against the documented {documented:+.1} %: {r}"
+        );
     }
     let k_fail = flow_rows.iter().any(|r| r["pass"] == false);
     let expected = if k_fail { 3 } else { 0 };
