@@ -1,6 +1,6 @@
 //! Validation of the native Stokes solver (`calsim::flow::NativeStokes`) against analytic and
-//! published references. N ≤ 32 here (CI); the N = 48/64 numbers of docs/validation.md come
-//! from the `#[ignore]`d `zick_homsy_convergence_table` (run by hand, see the docs).
+//! published references. `zick_homsy_convergence_table` prints the Zick & Homsy table of
+//! docs/validation.md (N = 16 … 64) and holds it to the documented tolerances.
 
 use calsim::flow::{darcy_permeability, NativeStokes, StokesParams};
 use calsim::model::{Axis, BoundaryKind, FlowBoundary, FlowSolver, VoxelGrid};
@@ -16,24 +16,6 @@ fn zick_homsy_k(n: usize, c: f64, threads: usize) -> (f64, usize, bool, f64) {
     let solver = NativeStokes::new(StokesParams::default());
     let (k, info, cpu) = zick_homsy_drag(&solver, &g, a, c, threads);
     (k, info.iterations, info.converged, cpu)
-}
-
-#[test]
-fn zick_homsy_sc_arrays_n16_n32() {
-    for (c, k_ref) in [(0.216, 7.442), (FRAC_PI_6, 42.1)] {
-        for n in [16, 32] {
-            let (k, it, conv, wall) = zick_homsy_k(n, c, 2);
-            let err = (k - k_ref) / k_ref;
-            eprintln!(
-                "ZH c={c:.4} N={n}: K={k:.4} ref {k_ref} err {:+.2}% it={it} conv={conv} {wall:.2} CPU-s",
-                err * 100.0
-            );
-            assert!(conv);
-            if n == 32 {
-                assert!(err.abs() < 0.03, "c={c} N={n} K={k} error {err}");
-            }
-        }
-    }
 }
 
 /// Square duct of `w`×`w` fluid voxels along x, one solid layer at the high y and z sides
@@ -220,10 +202,10 @@ fn bad_requests_are_errors_not_panics() {
     assert!(NativeStokes::default().solve(&r).is_err());
 }
 
-/// The convergence table of docs/validation.md (run by hand, ~1 min on 2 cores):
-/// `cargo test --test flow_stokes zick_homsy_convergence_table -- --ignored --nocapture`
+/// The convergence table of docs/validation.md, staircase walls, with its tolerances: 3 % from
+/// N = 32, 2 % at N = 48 and 64 (a few CPU s in all):
+/// `cargo test --test flow_stokes zick_homsy_convergence_table -- --nocapture`
 #[test]
-#[ignore]
 fn zick_homsy_convergence_table() {
     println!(
         "| c | N | K (native) | K (Zick & Homsy) | error | MINRES iterations | CPU s (2 threads) |"
@@ -239,7 +221,7 @@ fn zick_homsy_convergence_table() {
                 if conv { "" } else { " (not converged)" }
             );
             assert!(conv);
-            let tol = if n >= 64 {
+            let tol = if n >= 48 {
                 0.02
             } else if n >= 32 {
                 0.03

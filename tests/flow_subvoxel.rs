@@ -103,6 +103,27 @@ fn zick_homsy_subvoxel_beats_staircase_at_n8_n16() {
     }
 }
 
+/// Sub-voxel walls, the default, on the Zick & Homsy arrays from N = 32 to 64: within the 1 %
+/// goal for both concentrations (docs/validation.md, "staircase vs sub-voxel": +0.81 … +0.61 %
+/// and +0.13 … +0.38 % measured).
+#[test]
+fn zick_homsy_subvoxel_within_one_percent_from_n32() {
+    for (c, k_ref) in ZH {
+        for n in [32, 48, 64] {
+            let sv = zick_homsy(n, c, true, StokesParams::default(), 2);
+            let err = (sv.k_drag - k_ref) / k_ref;
+            eprintln!(
+                "ZH c={c:.4} N={n}: sub-voxel K={:.4} ({:+.2} %, {} it)",
+                sv.k_drag,
+                err * 100.0,
+                sv.info.iterations
+            );
+            assert!(sv.info.converged, "c={c} N={n}");
+            assert!(err.abs() < 0.01, "c={c} N={n}: sub-voxel error {err}");
+        }
+    }
+}
+
 /// The convergence table of docs/validation.md, staircase vs sub-voxel, N = 8…64, and the
 /// scan of the θ lower bound (`CALSIM_SV_MIN=0.01,0.05,0.1,0.25`, default 0.1;
 /// `CALSIM_SV_N=8,16,32,48,64`).
