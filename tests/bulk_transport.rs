@@ -49,6 +49,11 @@ fn sc_bed(c: f64, a: f64, cells_z: usize) -> Packing {
 /// The periodic K of one SC unit cell along `axis`, on `n` voxels per side.
 fn unit_cell_k(c: f64, a: f64, n: usize, axis: Axis) -> f64 {
     let (g, _) = common::flow::sc_array(n, c, a / n as f64);
+    periodic_k(&g, axis)
+}
+
+/// The periodic K along `axis` of the grid (periodic in x, y and z).
+fn periodic_k(grid: &VoxelGrid, axis: Axis) -> f64 {
     let opts = TransportOptions {
         axes: vec![axis],
         viscosity_pa_s: 3.2e-3,
@@ -57,10 +62,36 @@ fn unit_cell_k(c: f64, a: f64, n: usize, axis: Axis) -> f64 {
         ..TransportOptions::default()
     };
     let solver = NativeStokes::new(Default::default());
-    transport_image(&g, &opts, &solver, None)
+    transport_image(grid, &opts, &solver, None)
         .unwrap()
         .directions[axis.name()]
     .permeability_m2
+}
+
+/// The bed's bulk K in `region` and its confined K along `axis`, from one native flow item
+/// of `case`, for particles of diameter `d`.
+fn bed_k(
+    case: &calsim::case::Case,
+    (grid, packing): (&VoxelGrid, &Packing),
+    region: &calsim::model::BulkRegion,
+    d: f64,
+    axis: Axis,
+) -> (f64, f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let item = FlowItem {
+        grid,
+        axis,
+        engine: FlowEngine::Native,
+        dir: dir.path().to_path_buf(),
+        log_dir: dir.path().to_path_buf(),
+        threads: 2,
+        packing: Some(packing),
+        bulk: Some(region),
+        diameter_m: d,
+    };
+    let (t, _) = run_flow(case, &item).unwrap();
+    let bulk = t.bulk.expect("bulk numbers").permeability_m2.unwrap();
+    (bulk, t.permeability_m2)
 }
 
 #[test]
@@ -80,32 +111,18 @@ fn sc_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
     // Staircase walls on both sides: the unit cell below is solved on its voxels, so the bed
     // must be too (sub-voxel walls move the walls and with them K, by about 2 % here).
     case.flow.subvoxel = false;
-    let dir = tempfile::tempdir().unwrap();
     for axis in [Axis::X, Axis::Z] {
-        let item = FlowItem {
-            grid: &grid,
-            axis,
-            engine: FlowEngine::Native,
-            dir: dir.path().to_path_buf(),
-            log_dir: dir.path().to_path_buf(),
-            threads: 2,
-            packing: Some(&packing),
-            bulk: Some(&region),
-            diameter_m: a,
-        };
-        let (t, _) = run_flow(&case, &item).unwrap();
-        let bulk = t.bulk.expect("bulk numbers");
-        let k_bulk = bulk.permeability_m2.unwrap();
+        let (k_bulk, k_confined) = bed_k(&case, (&grid, &packing), &region, a, axis);
         let k_cell = unit_cell_k(c, a, n, axis);
         let rel = k_bulk / k_cell - 1.0;
         println!(
             "{axis}: bulk {k_bulk:.4e}, periodic cell {k_cell:.4e} ({:+.2} %), confined {:.4e}",
             100.0 * rel,
-            t.permeability_m2
+            k_confined
         );
         assert!(rel.abs() < 0.02, "{axis}: bulk {k_bulk} vs cell {k_cell}");
         // The confined value carries the walls (along the bed) or the reservoirs (through it).
-        assert!(t.permeability_m2 > 0.0);
+        assert!(k_confined > 0.0);
     }
 }
 
@@ -137,22 +154,6 @@ fn stacked_bed(centres: &[[f64; 3]], r: f64, period: f64, periods: usize) -> Pac
     }
     let h = periods as f64 * period;
     Packing::of_spheres("test", [period, period, 2.0 * h], h, spheres)
-}
-
-/// The periodic K along `axis` of the grid (periodic in x, y and z).
-fn periodic_k(grid: &VoxelGrid, axis: Axis) -> f64 {
-    let opts = TransportOptions {
-        axes: vec![axis],
-        viscosity_pa_s: 3.2e-3,
-        density_kg_m3: 1300.0,
-        threads: 2,
-        ..TransportOptions::default()
-    };
-    let solver = NativeStokes::new(Default::default());
-    transport_image(grid, &opts, &solver, None)
-        .unwrap()
-        .directions[axis.name()]
-    .permeability_m2
 }
 
 #[test]
@@ -189,28 +190,15 @@ fn random_bed_bulk_k_equals_the_periodic_cell_along_and_through_the_bed() {
             origin_m: [0.0; 3],
             solid: grid.solid[m * m * m..2 * m * m * m].to_vec(),
         };
-        let dir = tempfile::tempdir().unwrap();
         for axis in Axis::ALL {
-            let item = FlowItem {
-                grid: &grid,
-                axis,
-                engine: FlowEngine::Native,
-                dir: dir.path().to_path_buf(),
-                log_dir: dir.path().to_path_buf(),
-                threads: 2,
-                packing: Some(&bed),
-                bulk: Some(&region),
-                diameter_m: d,
-            };
-            let (t, _) = run_flow(&case, &item).unwrap();
-            let k_bulk = t.bulk.expect("bulk numbers").permeability_m2.unwrap();
+            let (k_bulk, k_confined) = bed_k(&case, (&grid, &bed), &region, d, axis);
             let k_cell = periodic_k(&cell, axis);
             let rel = k_bulk / k_cell - 1.0;
             println!(
                 "seed {seed}, porosity {:.3}, {axis}: bulk {k_bulk:.4e}, periodic cell {k_cell:.4e} ({:+.2} %), confined {:.4e}",
                 cell.porosity(),
                 100.0 * rel,
-                t.permeability_m2
+                k_confined
             );
             worst = worst.max(rel.abs());
         }

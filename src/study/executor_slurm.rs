@@ -119,6 +119,24 @@ fn stage_item_dirs(rd: &RunDir, stage: Stage) -> Result<Vec<(String, PathBuf)>> 
     })
 }
 
+/// Cancel task `i` of the array (`k`-th of the study's arrays), remember it in `cancelled`
+/// and record `why` as the failure of its member's items of that stage.
+fn cancel_task(
+    cancelled: &mut BTreeSet<(usize, usize)>,
+    (k, array): (usize, &ArrayRecord),
+    i: usize,
+    rd: &RunDir,
+    why: &str,
+) -> Result<()> {
+    // Best effort: a task that ended meanwhile cannot be cancelled, and is reported anyway.
+    let _ = run_cmd(
+        Command::new("scancel").arg(format!("{}_{i}", array.job_id)),
+        "scancel",
+    );
+    cancelled.insert((k, i));
+    fail_items(rd, array.stage, why)
+}
+
 /// Record `why` as the failure of every item of `stage` of a member that has not finished.
 fn fail_items(rd: &RunDir, stage: Stage, why: &str) -> Result<()> {
     for (item, dir) in stage_item_dirs(rd, stage)? {
@@ -383,13 +401,6 @@ pub fn run_slurm(
     // A job submitted to several partitions may show the reason of one while another could
     // still run it: only a single partition's reason is taken as final.
     let one_partition = !partition(&index.slurm, extra).is_some_and(|p| p.contains(','));
-    let cancel = |a: &ArrayRecord, i: usize| {
-        // Best effort: a task that ended meanwhile cannot be cancelled, and is reported anyway.
-        let _ = run_cmd(
-            Command::new("scancel").arg(format!("{}_{i}", a.job_id)),
-            "scancel",
-        );
-    };
     loop {
         let mut all_done = true;
         for (k, a) in arrays.iter().enumerate() {
@@ -414,9 +425,7 @@ pub fn run_slurm(
                         Some(b) => format!("cancelled: the {} job {}_{i} of this member did not complete (see {}), so this stage never starts", b.stage.name(), b.job_id, study.slurm_dir().join(format!("{}-{i}.out", b.stage.name())).display()),
                         None => "cancelled: its dependency never completes".into(),
                     };
-                    cancel(a, i);
-                    cancelled.insert((k, i));
-                    fail_items(&rd, a.stage, &why)?;
+                    cancel_task(&mut cancelled, (k, a), i, &rd, &why)?;
                     on_event(&format!("{} {}_{i} ({m}): {why}", a.stage.name(), a.job_id));
                     failures.entry(i).or_insert(why);
                     continue;
@@ -427,9 +436,7 @@ pub fn run_slurm(
                         a.stage.name(),
                         a.job_id
                     );
-                    cancel(a, i);
-                    cancelled.insert((k, i));
-                    fail_items(&rd, a.stage, &why)?;
+                    cancel_task(&mut cancelled, (k, a), i, &rd, &why)?;
                     on_event(&format!("{m}: {why}; cancelled"));
                     // Its member's later tasks wait on it: cancelled now, rather than left
                     // for Slurm to mark them DependencyNeverSatisfied.
@@ -439,9 +446,7 @@ pub fn run_slurm(
                             a.stage.name(),
                             a.job_id
                         );
-                        cancel(later, i);
-                        cancelled.insert((j, i));
-                        fail_items(&rd, later.stage, &after)?;
+                        cancel_task(&mut cancelled, (j, later), i, &rd, &after)?;
                     }
                     failures.entry(i).or_insert(why);
                     continue;
