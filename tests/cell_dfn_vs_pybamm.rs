@@ -4,9 +4,10 @@
 //! model (lumped balance with h_eff, two-node surface). Conditions: 1C and 3C
 //! on the demo's computed inputs at 0 % and 30 % (ε and streamline τ_zz of the
 //! demo's native DEM + flow run, R = 5 µm). Tolerances: terminal-voltage RMS
-//! difference < 10 mV over the common time span, capacity within 1 %,
-//! temperature rise (mean) within 5 %. Needs the venv; the four PyBaMM runs go
-//! two at a time.
+//! difference < 10 mV over the common time span, capacity within 0.25 %
+//! (the measured gaps and the margin are in docs/cell.md), temperature rise
+//! (mean) within 5 %; the native run must reach the voltage cut-off. Needs
+//! the venv; the four PyBaMM runs go two at a time.
 
 mod common;
 
@@ -81,7 +82,15 @@ fn cell_native_dfn_matches_pybamm_dfn() {
             nat.wall_s,
             py.wall_s,
         );
-        if !(rms < 0.010 && cap < 0.01 && rise < 0.05) {
+        // Step control follows the final voltage collapse to the cut-off
+        // (no early end where Newton stopped converging).
+        assert_eq!(nat.termination, "voltage cut-off");
+        assert!(
+            nat.notes.iter().all(|n| !n.contains("stopped converging")),
+            "{c_rate}C {deg} %: {:?}",
+            nat.notes
+        );
+        if !(rms < 0.010 && cap < 0.0025 && rise < 0.05) {
             failures.push(format!(
                 "{c_rate}C {deg} %: V rms {rms} V, capacity {cap}, rise {rise}"
             ));

@@ -28,6 +28,13 @@
 //! back-substitution per particle per step); the remaining 10 N + 1 unknowns per
 //! step (c_e, φ_e, φ_s, j, T) are solved by Newton's method with a finite-difference
 //! Jacobian that is reused across steps while it converges (chord iterations).
+//!
+//! Step control: the step is dt = 1/(1200 C) h; a step whose Newton iterations
+//! fail, that leaves the physical range or that crosses the voltage cut-off is
+//! retried with half the step (down to dt/256) and the step grows back after
+//! accepted steps, so the final voltage collapse is followed and the cut-off
+//! is located within the smallest step (linear interpolation inside it), as an
+//! adaptive solver's event detection does.
 
 use super::super::params::{self as p, CellParams, F, R_GAS};
 use super::electrolyte::Electrolyte;
@@ -45,6 +52,15 @@ const C_FLOOR: f64 = 1e-3;
 /// then switches the reaction off where the electrolyte empties, keeping
 /// c_e ≥ 0 as in the continuous model, with derivatives Newton can follow.
 const C_SMOOTH: f64 = 1.0;
+/// The smallest step is dt / 2^MAX_HALVINGS (3.9 ms at 3C): the charge it
+/// carries is 1/(1200 × 256) = 3.3e-6 of the nominal capacity at any C-rate,
+/// so locating the cut-off (or the last convergent state) to within it is far
+/// below the mesh error, and a difficult point costs at most 8 rejected steps.
+const MAX_HALVINGS: u32 = 8;
+/// Accepted steps at a reduced step before it doubles again.
+const GROW_AFTER: usize = 4;
+/// Fresh Jacobians one time step may use before it is rejected.
+const MAX_REFRESHES: usize = 4;
 /// A state with c_e below −C_NEGATIVE [mol/m³] somewhere (backward Euler may
 /// undershoot zero by round-off-sized amounts) ends the discharge as "electrolyte depleted".
 const C_NEGATIVE: f64 = 1.0;
@@ -263,10 +279,19 @@ impl Model<'_> {
         let mut r = vec![0.0; size];
         let mut fresh = false;
         let mut prev = f64::INFINITY;
+        let mut refreshes = 0;
         for _ in 0..120 {
             if lu.is_none() {
+                // A time step that needs more fresh Jacobians than this is
+                // too long for Newton from the old state: fail early, the
+                // caller halves the step (each refresh costs 10 N + 1 residuals
+                // and an LU).
+                if st.dt.is_some() && refreshes == MAX_REFRESHES {
+                    return None;
+                }
                 *lu = Some(self.jacobian(u, st, scales).lu());
                 fresh = true;
+                refreshes += 1;
             }
             self.residual(u.as_slice(), st, &mut r);
             let du = lu.as_ref()?.solve(&DVector::from_column_slice(&r))?;
@@ -359,7 +384,7 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
             )
         })
         .collect();
-    let beta: Vec<f64> = particles.iter().map(|p| p.surface_per_flux()).collect();
+    let mut beta: Vec<f64> = particles.iter().map(|p| p.surface_per_flux()).collect();
     let scales = model.scales();
 
     // Initial guess: uniform reaction, each electrode's overpotential from
@@ -423,9 +448,30 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
     let mut temp = vec![t_amb];
     let mut termination = "time limit".to_string();
     let mut note = None;
+    // Step control. The normal step is dt; a step whose Newton iterations do
+    // not converge, that leaves the physical range or that crosses the
+    // cut-off is rejected and retried from the same state with half the step
+    // (the Jacobian refreshed, since it depends on the step), down to
+    // dt / 2^MAX_HALVINGS; after GROW_AFTER accepted steps the step doubles
+    // again, up to dt. Where everything converges and stays above the cut-off
+    // the steps are exactly the fixed dt, so only the end of a discharge is
+    // resolved more finely.
+    let dt_min = dt / f64::from(1u32 << MAX_HALVINGS);
+    let mut h = dt;
+    let mut h_now = dt;
+    let mut accepted_since = 0usize;
+    let mut t = 0.0;
     let mut step = 0usize;
-    while (step as f64) * dt < t_end - 1e-9 {
-        step += 1;
+    while t < t_end - 1e-9 {
+        let h_try = h.min(t_end - t);
+        if h_try != h_now {
+            for part in &mut particles {
+                part.set_step(h_try);
+            }
+            beta = particles.iter().map(|p| p.surface_per_flux()).collect();
+            lu = None;
+            h_now = h_try;
+        }
         let s0: Vec<f64> = particles
             .iter()
             .map(|p| p.surface_after_step(0.0))
@@ -434,13 +480,13 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
         let st = StepData {
             c_old: &c_old,
             t_old,
-            dt: Some(dt),
+            dt: Some(h_try),
             s0: &s0,
             beta: &beta,
         };
         let mut next = u.clone();
         let converged = model.solve_step(&mut next, &st, &mut lu, &scales).is_some();
-        let t_now = step as f64 * dt;
+        let t_now = t + h_try;
         let surf: Vec<f64> = (0..2 * n)
             .map(|q| {
                 let j = next[if q < n {
@@ -453,10 +499,16 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
             .collect();
         let ok = converged && physical(&next, &surf);
         let v_new = model.voltage(next.as_slice());
-        if !ok || v_new <= params.lower_cutoff_v {
-            // Cut-off inside this step: interpolate linearly. A step that does
-            // not converge or leaves the physical range ends the discharge
-            // where the last good step was (the voltage is collapsing there).
+        let crossed = ok && v_new <= params.lower_cutoff_v;
+        if (!ok || crossed) && h_try > 1.5 * dt_min {
+            h = 0.5 * h_try;
+            accepted_since = 0;
+            continue;
+        }
+        if !ok || crossed {
+            // The smallest step crosses the cut-off: interpolate linearly
+            // inside it. A smallest step that does not converge or leaves the
+            // physical range ends the discharge where the last good step was.
             let (v0, t0, tk0) = (
                 *volt.last().unwrap(),
                 *time.last().unwrap(),
@@ -471,19 +523,19 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
                 }
                 termination = "voltage cut-off".to_string();
             } else if !converged {
-                // Newton stops converging only where the voltage collapses at
-                // the end of the discharge (measured: within 0.21 V of the
-                // cut-off, about 2 s before PyBaMM's cut-off at 3C): end there.
+                // Far above the cut-off a failure is a solver failure, not the
+                // end of the discharge.
                 if v0 > params.lower_cutoff_v + 0.5 {
                     return Err(Error::stage(
                         "cell",
-                        format!("native DFN: Newton's method did not converge at t = {t_now} s (V = {v0:.3} V)"),
+                        format!("native DFN: Newton's method did not converge at t = {t_now} s (V = {v0:.3} V) even with a step of {dt_min:.2e} s"),
                     ));
                 }
                 termination = "voltage cut-off".to_string();
                 note = Some(format!(
-                    "the DFN's Newton iterations stopped converging at t = {t0:.0} s, V = {v0:.3} V \
-                     (the voltage collapsing towards the cut-off): the discharge ends there"
+                    "the DFN's Newton iterations stopped converging at t = {t0:.1} s, V = {v0:.3} V \
+                     (the voltage collapsing towards the cut-off), even with a step of {dt_min:.2e} s: \
+                     the discharge ends there"
                 ));
             } else {
                 termination = if next.as_slice()[..3 * n].iter().any(|&c| c <= -C_NEGATIVE) {
@@ -504,9 +556,18 @@ pub fn solve(params: &CellParams, s: &SolveParams) -> Result<Discharge> {
         }
         u = next;
         c_old.copy_from_slice(&u.as_slice()[..3 * n]);
+        t = t_now;
+        step += 1;
         time.push(t_now);
         volt.push(v_new);
         temp.push(u[model.temp()]);
+        if h < dt {
+            accepted_since += 1;
+            if accepted_since >= GROW_AFTER {
+                h = (2.0 * h).min(dt);
+                accepted_since = 0;
+            }
+        }
     }
     let mut d = super::finish(
         current,

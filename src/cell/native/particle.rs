@@ -9,9 +9,10 @@
 use super::super::params::F;
 use nalgebra::{DMatrix, DVector, LU};
 
-/// One particle's mesh and its (constant) backward-Euler matrix.
+/// One particle's mesh and its backward-Euler matrix (constant while the step is).
 pub struct Particle {
     radius: f64,
+    diffusivity: f64,
     /// Shell volumes / (4π).
     volume: Vec<f64>,
     /// Shell volumes / dt on the diagonal minus the diffusion operator.
@@ -29,24 +30,21 @@ impl Particle {
         let volume: Vec<f64> = (0..n)
             .map(|i| (edge(i + 1).powi(3) - edge(i).powi(3)) / 3.0)
             .collect();
-        let mut m = DMatrix::<f64>::zeros(n, n);
-        for i in 0..n {
-            m[(i, i)] += volume[i] / dt;
-            if i + 1 < n {
-                // Flux through the edge between cells i and i+1 (area r², node spacing dr).
-                let g = edge(i + 1).powi(2) * d / dr;
-                m[(i, i)] += g;
-                m[(i, i + 1)] -= g;
-                m[(i + 1, i + 1)] += g;
-                m[(i + 1, i)] -= g;
-            }
-        }
         Particle {
+            lu: matrix(radius, d, &volume, dt).lu(),
             radius,
+            diffusivity: d,
             volume,
-            lu: m.lu(),
             dt,
             c: DVector::from_element(n, c0),
+        }
+    }
+
+    /// Change the time step (refactors the 20 × 20 matrix; the state is kept).
+    pub fn set_step(&mut self, dt: f64) {
+        if dt != self.dt {
+            self.lu = matrix(self.radius, self.diffusivity, &self.volume, dt).lu();
+            self.dt = dt;
         }
     }
 
@@ -93,6 +91,26 @@ impl Particle {
     }
 }
 
+/// The backward-Euler matrix: shell volumes / dt on the diagonal minus the
+/// diffusion operator.
+fn matrix(radius: f64, d: f64, volume: &[f64], dt: f64) -> DMatrix<f64> {
+    let n = volume.len();
+    let dr = radius / n as f64;
+    let mut m = DMatrix::<f64>::zeros(n, n);
+    for i in 0..n {
+        m[(i, i)] += volume[i] / dt;
+        if i + 1 < n {
+            // Flux through the edge between cells i and i+1 (area r², node spacing dr).
+            let g = ((i + 1) as f64 * dr).powi(2) * d / dr;
+            m[(i, i)] += g;
+            m[(i, i + 1)] -= g;
+            m[(i + 1, i + 1)] += g;
+            m[(i + 1, i)] -= g;
+        }
+    }
+    m
+}
+
 /// Linear extrapolation of the two outer nodes to r = R.
 fn surface_of(c: &DVector<f64>) -> f64 {
     let n = c.len();
@@ -118,5 +136,21 @@ mod tests {
             p.mean()
         );
         assert!(p.surface() > p.mean());
+    }
+
+    #[test]
+    fn a_changed_step_is_the_step_of_a_particle_built_with_it() {
+        let (r, d, j) = (5e-6, 4e-15, -2.0);
+        let mut a = Particle::new(20, r, d, 1.0, 17000.0);
+        a.step(j);
+        let mut fresh = Particle::new(20, r, d, 0.25, 0.0);
+        fresh.c = a.c.clone();
+        a.set_step(0.25);
+        a.step(j);
+        fresh.step(j);
+        assert!((a.c.clone() - fresh.c).amax() < 1e-9 * 17000.0);
+        // Lithium balances over the mixed steps: 1.25 s of inflow.
+        let expect = 17000.0 - 3.0 * j * 1.25 / (F * r);
+        assert!((a.mean() - expect).abs() < 1e-8 * expect, "{}", a.mean());
     }
 }
