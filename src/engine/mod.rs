@@ -5,7 +5,8 @@
 //! - [`interrupt`]: Ctrl-C and SIGTERM: stop the run, stop a solver's process group.
 //! - [`runner`]: running an external command with a log, a timeout and process-group kill.
 //! - [`liggghts`]: the LIGGGHTS DEM engine (decks, runs, dump parsing).
-//! - [`openfoam`]: the OpenFOAM flow engine (voxel polyMesh, simpleFoam, fields).
+//! - [`openfoam`]: the OpenFOAM engine (voxel polyMesh, simpleFoam, fields; laplacianFoam for
+//!   the diffusive tortuosity factor).
 //! - [`pybamm`]: the PyBaMM cell-model engine (scripts, runs, JSON output).
 
 pub mod interrupt;

@@ -1,6 +1,7 @@
 //! Inputs shared by the flow tests: the Zick & Homsy simple cubic array image
-//! ([`sc_array`]) and its drag under a given solver ([`zick_homsy_drag`]), a seeded
-//! random overlapping-sphere image ([`random_spheres`]), a seeded white-noise image
+//! ([`sc_array`]) and its drag under a given solver ([`zick_homsy_drag`]), seeded
+//! random overlapping-sphere images, periodic ([`random_spheres`]) or cut off at the faces
+//! ([`random_spheres_cut`]), a seeded white-noise image
 //! ([`white_noise`]), a native flow request with the
 //! project's test fluid ([`request`]), and the process CPU time for cost comparisons
 //! ([`cpu_seconds`]).
@@ -98,6 +99,16 @@ pub fn white_noise(shape: [usize; 3], solid_percent: u64, seed: u64) -> VoxelGri
 /// until the solid fraction reaches 1 − `porosity`; voxel size 1 µm. The same seed gives
 /// the same image (the 128³ and 256³ images of docs/performance.md come from here).
 pub fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
+    boolean_spheres(n, r, porosity, seed, true)
+}
+
+/// [`random_spheres`] without wrapping: centres uniform in the box, each sphere cut off at
+/// the image's faces (a Boolean model seen through a window, like a tomogram).
+pub fn random_spheres_cut(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
+    boolean_spheres(n, r, porosity, seed, false)
+}
+
+fn boolean_spheres(n: usize, r: f64, porosity: f64, seed: u64, periodic: bool) -> VoxelGrid {
     let mut g = VoxelGrid::new_pore([n, n, n], 1e-6);
     let mut s = seed;
     let mut next = || {
@@ -121,6 +132,9 @@ pub fn random_spheres(n: usize, r: f64, porosity: f64, seed: u64) -> VoxelGrid {
                     ];
                     let d2: f64 = (0..3).map(|a| (p[a] as f64 + 0.5 - c[a]).powi(2)).sum();
                     if d2 > r * r {
+                        continue;
+                    }
+                    if !periodic && p.iter().any(|&v| v < 0 || v >= n as i64) {
                         continue;
                     }
                     let w = |v: i64| v.rem_euclid(n as i64) as usize;
