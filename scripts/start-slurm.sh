@@ -100,7 +100,9 @@ JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/filetxt
 JobCompLoc=$BASE/log/jobcomp.txt
 NodeName=$H CPUs=$NCPU RealMemory=$MEM State=UNKNOWN
-PartitionName=debug Nodes=$H Default=YES MaxTime=INFINITE State=UP
+# A finite time limit, far above what any test's task asks for (seconds to minutes), so that
+# calsim's check of [slurm] time against the partition's limit has one to refuse against.
+PartitionName=debug Nodes=$H Default=YES MaxTime=1-00:00:00 State=UP
 CONF
 
 alive() { [ -s "$1" ] && kill -0 "$(cat "$1")" 2>/dev/null; }

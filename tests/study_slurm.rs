@@ -13,6 +13,8 @@
 //!   (exit 2), else cancelled once Slurm shows it `PENDING(PartitionConfig)` (exit 1,
 //!   `failure.json` naming the reason and the fix); and, with a stand-in squeue, a task
 //!   pending with `BadConstraints` cancelled with its member's later task.
+//! - A task longer than the partition's time limit: refused before submitting when `sinfo`
+//!   says so (exit 2), else cancelled once Slurm shows it `PENDING(PartitionTimeLimit)`.
 //!
 //! Needs `sbatch` and a running cluster (`scripts/start-slurm.sh`; `.ci/run` starts
 //! one), and OpenFOAM with `mpirun` for the MPI test: each skips with a reason when its
@@ -22,6 +24,7 @@ mod common;
 use common::*;
 
 use calsim::engine::tools::require_or_skip;
+use calsim::study::slurm_time::{parse_slurm_time, SlurmTime};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -671,6 +674,86 @@ fn slurm_task_larger_than_any_node_is_refused_or_cancelled() {
         );
     }
     eprintln!("{test}: cancelled {took:?} after submitting");
+}
+
+/// On the real cluster, a study whose tasks ask for a day more than the default partition's
+/// time limit (`scripts/start-slurm.sh` gives it one): with `sinfo` on PATH, `calsim run`
+/// refuses it before submitting (exit 2, naming the field, the time and the limit); with only
+/// sbatch, squeue and scancel on PATH, Slurm accepts the tasks and shows them
+/// `PENDING(PartitionTimeLimit)`, and the executor cancels them (exit 1, `failure.json`
+/// naming the reason and the fix). Each within 60 s.
+#[test]
+fn slurm_task_longer_than_the_partition_limit_is_refused_or_cancelled() {
+    let test = "slurm_task_longer_than_the_partition_limit_is_refused_or_cancelled";
+    let Some(sbatch) = require_or_skip("sbatch", test) else {
+        return;
+    };
+    let (Some(squeue), Some(scancel), Some(_)) = (
+        require_or_skip("squeue", test),
+        require_or_skip("scancel", test),
+        require_or_skip("sinfo", test),
+    ) else {
+        return;
+    };
+    let sinfo = std::process::Command::new("sinfo")
+        .args(["-h", "-o", "%P|%l"])
+        .output()
+        .unwrap();
+    let sinfo = String::from_utf8_lossy(&sinfo.stdout);
+    let limit = sinfo
+        .lines()
+        .filter(|l| l.split('|').next().is_some_and(|p| p.ends_with('*')))
+        .find_map(|l| parse_slurm_time(l.split('|').nth(1)?))
+        .expect("sinfo names the default partition and its time limit");
+    let SlurmTime::Seconds(limit_s) = limit else {
+        panic!("the default partition has no time limit ({sinfo}): scripts/start-slurm.sh sets MaxTime=1-00:00:00; restart the cluster with it");
+    };
+    let asked = SlurmTime::Seconds(limit_s + 86_400).to_string();
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let study = STUDY.replace(
+        "cpus_per_task = 1",
+        &format!("cpus_per_task = 1\ntime = \"{asked}\""),
+    );
+    std::fs::write(d.join("long.toml"), &study).unwrap();
+    ok(&calsim(&["prepare", "long.toml", "-o", "long"], d));
+    let bound = Duration::from_secs(60);
+
+    // sinfo on PATH: refused before anything is submitted.
+    let o = run_bounded(d, &["run", "long", "--executor", "slurm"], None, bound);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        err.contains(&format!("slurm.time = \"{asked}\""))
+            && err.contains(&format!("allows at most {limit}"))
+            && err.contains("long.toml"),
+        "{err}"
+    );
+    assert!(job_ids(d, "long").is_empty(), "nothing submitted");
+
+    // No sinfo: submitted, seen pending for ever, cancelled.
+    let bin = d.join("slurm-bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    for tool in [&sbatch, &squeue, &scancel] {
+        std::os::unix::fs::symlink(tool, bin.join(tool.file_name().unwrap())).unwrap();
+    }
+    let o = run_bounded(
+        d,
+        &["run", "long", "--executor", "slurm"],
+        Some(&bin),
+        bound,
+    );
+    let _cancel = CancelOnDrop(job_ids(d, "long"));
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let dem = std::fs::read_to_string(d.join("long/demo/r01/dem/failure.json")).unwrap();
+    assert!(
+        dem.contains("Slurm will never start the dem task")
+            && dem.contains("PartitionTimeLimit")
+            && dem.contains("[slurm] time"),
+        "{dem}"
+    );
+    let flow = std::fs::read_to_string(d.join("long/demo/r02/flow/30/z/failure.json")).unwrap();
+    assert!(flow.contains("never starts (PartitionTimeLimit)"), "{flow}");
 }
 
 /// No Slurm needed: stand-ins for sbatch, squeue and scancel. The DEM array completes; member

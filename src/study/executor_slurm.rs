@@ -16,7 +16,8 @@
 //!   [`super::slurm_queue::NEVER_STARTS`], e.g. `PartitionConfig` for more CPUs than a node
 //!   has): it and its member's later tasks are cancelled, and their items' `failure.json`
 //!   name the reason and what to change. Before submitting, [`super::slurm_fit`] refuses
-//!   (exit 2) a `cpus_per_task` larger than any node of the partition, when `sinfo` says so.
+//!   (exit 2) a `cpus_per_task` larger than any node of the partition, and a `time` longer
+//!   than the partition's limit, when `sinfo` says so.
 //! - The job ids go to `STUDYDIR/slurm/jobs.json` ([`super::slurm_jobs`]) as soon as each array is submitted:
 //!   a re-run (after calsim was interrupted, or to wait for the same jobs) reconnects
 //!   to arrays still queued or running and to finished ones, and submits again only
@@ -24,7 +25,7 @@
 //! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
-use super::slurm_fit::{check_cpus_fit, partition};
+use super::slurm_fit::{check_cpus_fit, check_time_fits, partition};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
 use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
 use crate::case::{Case, FlowEngine};
@@ -339,6 +340,7 @@ pub fn run_slurm(
         return Ok(Vec::new());
     }
     check_cpus_fit(study, index, extra)?;
+    check_time_fits(study, index, extra)?;
     let _lock = RunLock::acquire(&study.lock())?;
     let dir = study.slurm_dir();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;

@@ -28,6 +28,7 @@
 //! the case's overrides; the result is validated like any case file.
 
 use super::index::{Member, SlurmSettings};
+use super::slurm_time::{parse_slurm_time, SlurmTime, TIME_FORMS};
 use crate::case::{parse_case, presets, Case};
 use crate::{Error, Result};
 use serde::Deserialize;
@@ -356,6 +357,17 @@ pub fn load_study(path: &Path) -> Result<PlannedStudy> {
             "must be at least 1".into(),
         ));
     }
+    if let Some(t) = &file.slurm.time {
+        if parse_slurm_time(t).is_none_or(|t| t == SlurmTime::NotSet) {
+            return Err(case_err(
+                path,
+                crate::case::spans::line_of_path(&text, "slurm.time"),
+                "slurm.time".into(),
+                Some(format!("{t:?}")),
+                format!("not a Slurm time: write it as {TIME_FORMS}"),
+            ));
+        }
+    }
     Ok(PlannedStudy {
         name: study.name.clone(),
         members,
@@ -392,6 +404,27 @@ mod tests {
     }
 
     #[test]
+    fn slurm_times_of_a_study_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        for t in ["30", "02:00:00", "1-12", "infinite"] {
+            let text = format!(
+                "[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\n[slurm]\ntime = \"{t}\"\n"
+            );
+            let s = load_study(&write(tmp.path(), &text)).unwrap();
+            assert_eq!(s.slurm.time.as_deref(), Some(t));
+        }
+        let text =
+            "[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\n\n[slurm]\ntime = \"2 hours\"\n";
+        let e = load_study(&write(tmp.path(), text))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("study.toml") && e.contains(":7") && e.contains("HH:MM:SS"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn bad_studies_name_the_case_and_field() {
         let tmp = tempfile::tempdir().unwrap();
         let cases = [
@@ -399,6 +432,8 @@ mod tests {
             ("[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\n[[case]]\npreset = \"demo\"\n", "duplicate case name"),
             ("[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\noverrides.particles.count = -3\n", "case[1].overrides"),
             ("[study]\nname = \"s\"\nbogus = 1\n[[case]]\npreset = \"demo\"\n", "bogus"),
+            ("[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\n[slurm]\ntime = \"2h\"\n", "slurm.time"),
+            ("[study]\nname = \"s\"\n[[case]]\npreset = \"demo\"\n[slurm]\ntime = \"n/a\"\n", "not a Slurm time"),
         ];
         for (text, needle) in cases {
             let e = load_study(&write(tmp.path(), text)).unwrap_err();

@@ -1,15 +1,21 @@
-//! Whether a Slurm task's CPUs can fit on a node at all, asked of `sinfo` before the executor
-//! submits. Slurm accepts a task of more CPUs than any node of its partition has and keeps it
-//! pending for ever (reason `PartitionConfig`, measured on Slurm 22.05), so calsim refuses
-//! such a study up front (exit 2) instead of submitting it and cancelling it afterwards.
+//! Whether a Slurm task fits its partition at all, asked of `sinfo` before the executor
+//! submits. Slurm accepts a task of more CPUs than any node of its partition has, or of a
+//! longer time than the partition's limit, and keeps it pending for ever (reasons
+//! `PartitionConfig` and `PartitionTimeLimit`, measured on Slurm 22.05 without
+//! `EnforcePartLimits`), so calsim refuses such a study up front (exit 2) instead of
+//! submitting it and cancelling it afterwards.
 //!
-//! - [`check_cpus_fit`]: the check; it passes when `sinfo` is missing or fails, or the
-//!   partition or its nodes are unknown to it: the executor still cancels a task Slurm will
-//!   never start ([`super::slurm_queue::NEVER_STARTS`]).
+//! - [`check_cpus_fit`], [`check_time_fits`]: the checks; each passes when `sinfo` is missing
+//!   or fails, or the partition, its nodes or the times are unknown to it or do not parse:
+//!   the executor still cancels a task Slurm will never start
+//!   ([`super::slurm_queue::NEVER_STARTS`]).
 //! - [`parse_sinfo_cpus`]: the most CPUs of a node in a partition, from `sinfo -h -o "%P|%c"`.
+//! - [`parse_sinfo_time_limit`]: the longest time limit of the partitions asked for, from
+//!   `sinfo -h -o "%P|%l"` (the time forms are [`super::slurm_time`]'s).
 //! - [`extra_option`], [`partition`]: what `--slurm-args` and `[slurm]` ask for.
 
 use super::index::{SlurmSettings, StudyDir, StudyIndex};
+use super::slurm_time::{parse_slurm_time, SlurmTime};
 use crate::engine::tools::which;
 use crate::{Error, Result};
 use std::process::Command;
@@ -56,21 +62,65 @@ pub fn partition<'a>(settings: &'a SlurmSettings, extra: Option<&'a str>) -> Opt
 /// (`2+`).
 pub fn parse_sinfo_cpus(text: &str, partition: Option<&str>) -> Option<u32> {
     let mut most: Option<u32> = None;
-    for line in text.lines() {
-        let Some((part, cpus)) = line.trim().split_once('|') else {
-            continue;
-        };
+    for cpus in partition_values(text, partition) {
+        let n = cpus.parse::<u32>().ok()?;
+        most = Some(most.map_or(n, |m| m.max(n)));
+    }
+    most
+}
+
+/// The longest time limit of `partition` (a comma-separated list: a task may run in any of
+/// them; `None`: the default partition), from lines of `sinfo -h -o "%P|%l"`. `None` when
+/// sinfo lists no such partition or prints a limit that does not parse.
+pub fn parse_sinfo_time_limit(text: &str, partition: Option<&str>) -> Option<SlurmTime> {
+    let mut longest: Option<SlurmTime> = None;
+    for limit in partition_values(text, partition) {
+        let t = parse_slurm_time(limit)?;
+        longest = Some(match (longest, t) {
+            (Some(SlurmTime::Seconds(a)), SlurmTime::Seconds(b)) => SlurmTime::Seconds(a.max(b)),
+            // No limit, or one not set, on any of them: the task is not held by time.
+            (Some(SlurmTime::Seconds(_)) | None, other) => other,
+            (Some(kept), _) => kept,
+        });
+    }
+    longest
+}
+
+/// The value after `|` on each `PARTITION|VALUE` line of sinfo whose partition is chosen:
+/// one of the comma-separated `partition`, or the default (marked `*`) when `None`.
+fn partition_values<'a>(
+    text: &'a str,
+    partition: Option<&'a str>,
+) -> impl Iterator<Item = &'a str> + 'a {
+    text.lines().filter_map(move |line| {
+        let (part, value) = line.trim().split_once('|')?;
         let name = part.trim_end_matches('*');
         let chosen = match partition {
             Some(list) => list.split(',').any(|p| p.trim() == name),
             None => part.ends_with('*'),
         };
-        if chosen {
-            let n = cpus.trim().parse::<u32>().ok()?;
-            most = Some(most.map_or(n, |m| m.max(n)));
-        }
+        chosen.then(|| value.trim())
+    })
+}
+
+/// The output of `sinfo -h -o FORMAT`; `None` when sinfo is not on PATH or fails.
+fn sinfo(format: &str) -> Option<String> {
+    which("sinfo")?;
+    let out = Command::new("sinfo")
+        .args(["-h", "-o", format])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).into_owned())
+}
+
+/// "partition P" or "the default partition", for messages.
+fn partition_words(part: Option<&str>) -> String {
+    match part {
+        Some(p) => format!("partition {p}"),
+        None => "the default partition".into(),
     }
-    most
 }
 
 /// Refuse (exit 2) a study whose tasks ask for more CPUs than the largest node of their
@@ -94,28 +144,72 @@ pub fn check_cpus_fit(study: &StudyDir, index: &StudyIndex, extra: Option<&str>)
             None => return Ok(()),
         },
     };
-    if cpus <= 1 || which("sinfo").is_none() {
+    if cpus <= 1 {
         return Ok(());
     }
-    let Ok(out) = Command::new("sinfo").args(["-h", "-o", "%P|%c"]).output() else {
+    let Some(text) = sinfo("%P|%c") else {
         return Ok(());
     };
-    if !out.status.success() {
-        return Ok(());
-    }
     let part = partition(&index.slurm, extra);
-    let Some(most) = parse_sinfo_cpus(&String::from_utf8_lossy(&out.stdout), part) else {
+    let Some(most) = parse_sinfo_cpus(&text, part) else {
         return Ok(());
     };
     if cpus <= most {
         return Ok(());
     }
-    let where_ = match part {
-        Some(p) => format!("partition {p}"),
-        None => "the default partition".into(),
-    };
+    let where_ = partition_words(part);
     Err(Error::Usage(format!(
         "{field}, but the largest node of {where_} has {most} CPUs (sinfo): Slurm would accept the tasks and never start them (PartitionConfig). Set it to at most {most}, or choose a partition with larger nodes ([slurm] partition)"
+    )))
+}
+
+/// Refuse (exit 2) a study whose tasks ask for a longer time than their partition's limit
+/// (`[slurm] time`, or `--time` / `-t` in `--slurm-args`, which sbatch takes last). Passes
+/// whenever that cannot be known.
+pub fn check_time_fits(study: &StudyDir, index: &StudyIndex, extra: Option<&str>) -> Result<()> {
+    check_time_against(study, index, extra, sinfo("%P|%l").as_deref())
+}
+
+/// [`check_time_fits`] against the lines `sinfo -h -o "%P|%l"` printed (`None`: no answer).
+fn check_time_against(
+    study: &StudyDir,
+    index: &StudyIndex,
+    extra: Option<&str>,
+    sinfo_lines: Option<&str>,
+) -> Result<()> {
+    let (asked, field, fix) = match extra_option(extra, "time", 't') {
+        Some(v) => (
+            v,
+            format!("--slurm-args --time={v}"),
+            "lower --time in --slurm-args",
+        ),
+        None => match &index.slurm.time {
+            Some(t) => (
+                t.as_str(),
+                format!(
+                    "{}: slurm.time = {t:?} (the [slurm] table of {})",
+                    study.index().display(),
+                    index.source
+                ),
+                "lower [slurm] time in the study file and prepare the study again",
+            ),
+            None => return Ok(()),
+        },
+    };
+    // What does not parse, sbatch itself rejects (and a study file's is refused when loaded).
+    let Some(requested) = parse_slurm_time(asked) else {
+        return Ok(());
+    };
+    let part = partition(&index.slurm, extra);
+    let Some(limit) = sinfo_lines.and_then(|t| parse_sinfo_time_limit(t, part)) else {
+        return Ok(());
+    };
+    if requested.exceeds(limit) != Some(true) {
+        return Ok(());
+    }
+    let where_ = partition_words(part);
+    Err(Error::Usage(format!(
+        "{field}, but {where_} allows at most {limit} (sinfo): Slurm would accept the tasks and never start them (PartitionTimeLimit). Ask for at most {limit} ({fix}), or choose a partition with a longer limit ([slurm] partition)"
     )))
 }
 
@@ -152,5 +246,91 @@ mod tests {
         assert_eq!(parse_sinfo_cpus(text, Some("nope")), None);
         assert_eq!(parse_sinfo_cpus(text, Some("odd")), None, "not exact");
         assert_eq!(parse_sinfo_cpus("", None), None);
+    }
+
+    #[test]
+    fn longest_time_limit_of_a_partition() {
+        let text = "debug*|1-00:00:00\nlong|7-00:00:00\nlong|2-00:00:00\nfree|infinite\nunset|n/a\nodd|soon\n";
+        let t = |s: &str| parse_slurm_time(s).unwrap();
+        assert_eq!(parse_sinfo_time_limit(text, None), Some(t("1-00")));
+        assert_eq!(parse_sinfo_time_limit(text, Some("long")), Some(t("7-00")));
+        assert_eq!(
+            parse_sinfo_time_limit(text, Some("debug,long")),
+            Some(t("7-00")),
+            "any of them"
+        );
+        assert_eq!(
+            parse_sinfo_time_limit(text, Some("free,debug")),
+            Some(SlurmTime::Infinite)
+        );
+        assert_eq!(
+            parse_sinfo_time_limit(text, Some("debug,unset")),
+            Some(SlurmTime::NotSet)
+        );
+        assert_eq!(parse_sinfo_time_limit(text, Some("odd")), None);
+        assert_eq!(parse_sinfo_time_limit(text, Some("nope")), None);
+        assert_eq!(parse_sinfo_time_limit("", None), None);
+    }
+
+    fn study_asking(time: Option<&str>, partition: Option<&str>) -> (StudyDir, StudyIndex) {
+        let index = StudyIndex {
+            format: super::super::index::FORMAT.into(),
+            study_schema: super::super::index::STUDY_SCHEMA,
+            name: "s".into(),
+            calsim_version: String::new(),
+            source: "s.toml".into(),
+            members: Vec::new(),
+            slurm: SlurmSettings {
+                time: time.map(str::to_string),
+                partition: partition.map(str::to_string),
+                ..Default::default()
+            },
+        };
+        (StudyDir::new("study"), index)
+    }
+
+    #[test]
+    fn a_time_above_the_partition_limit_is_refused() {
+        let sinfo = "debug*|1-00:00:00\nlong|7-00:00:00\nfree|infinite\n";
+        let (d, i) = study_asking(Some("2-00:00:00"), None);
+        let e = check_time_against(&d, &i, None, Some(sinfo)).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let m = e.to_string();
+        for part in [
+            "slurm.time = \"2-00:00:00\"",
+            "s.toml",
+            "study.json",
+            "the default partition allows at most 1-00:00:00",
+            "PartitionTimeLimit",
+            "lower [slurm] time",
+        ] {
+            assert!(m.contains(part), "{part}: {m}");
+        }
+        // --slurm-args wins over the table, both ways.
+        let e = check_time_against(&d, &i, Some("--qos=x -t infinite"), Some(sinfo)).unwrap_err();
+        assert!(
+            e.to_string().contains("--slurm-args --time=infinite")
+                && e.to_string().contains("lower --time in --slurm-args"),
+            "{e}"
+        );
+        assert!(check_time_against(&d, &i, Some("--time=23:59:59"), Some(sinfo)).is_ok());
+        // Within the limit, another partition's, or not to be known: passes.
+        let (d, i) = study_asking(Some("1-00:00:00"), None);
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let (d, i) = study_asking(Some("2-00:00:00"), Some("long"));
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let e = check_time_against(&d, &i, Some("-p debug"), Some(sinfo)).unwrap_err();
+        assert!(e.to_string().contains("partition debug allows"), "{e}");
+        let (d, i) = study_asking(Some("100-00"), Some("free"));
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let (d, i) = study_asking(Some("2-00:00:00"), Some("nope"));
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let (d, i) = study_asking(Some("2-00:00:00"), None);
+        assert!(check_time_against(&d, &i, None, None).is_ok(), "no sinfo");
+        assert!(check_time_against(&d, &i, None, Some("debug*|soon\n")).is_ok());
+        let (d, i) = study_asking(Some("two days"), None);
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let (d, i) = study_asking(None, None);
+        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
     }
 }

@@ -38,11 +38,17 @@ pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
 ///   node (CPUs, memory, features).
 /// - `AccountNotAllowed`, `QOSNotAllowed`: partition_mgr.c sets them when the partition's
 ///   AllowAccounts / DenyAccounts or AllowQos / DenyQos refuse the job's account or QOS.
+/// - `PartitionTimeLimit`: _part_access_check() gives it for a `--time` above the
+///   partition's MaxTime (without `EnforcePartLimits`, which would refuse it at submit).
+///   [`super::slurm_fit`] refuses such a study before submitting when sinfo answers, so a
+///   task pends with it when sinfo could not be asked, or when the site lowered MaxTime
+///   after the submit. That may clear if the site raises it again, but nothing says when;
+///   a cancelled stage is submitted again by the next `calsim run` of the study, so
+///   cancelling costs a re-run, while waiting could cost for ever.
 ///
 /// Left out on purpose, because they clear without anyone touching the job:
-/// `PartitionTimeLimit` and `PartitionNodeLimit` (against the partition's *current* limits:
-/// sites lower MaxTime before a maintenance, and the node limit also stands for DOWN or
-/// DRAINED nodes); `InvalidAccount` and `InvalidQOS` (Slurm looks the association and QOS
+/// `PartitionNodeLimit` (the node limit also stands for DOWN or DRAINED nodes);
+/// `InvalidAccount` and `InvalidQOS` (Slurm looks the association and QOS
 /// up again on every scheduling pass and clears them, e.g. once slurmctld has reached the
 /// accounting database after a restart); every `QOS*`/`Assoc*` limit (usage and running
 /// jobs change); holds, `Resources`, `Priority`, `Dependency`, `BeginTime`,
@@ -59,6 +65,10 @@ pub const NEVER_STARTS: &[(&str, &str)] = &[
     (
         "AccountNotAllowed",
         "the partition does not admit the task's account: change [slurm] account, or use another partition",
+    ),
+    (
+        "PartitionTimeLimit",
+        "the task's time is longer than the partition's limit (sinfo -o \"%P %l\" shows it): lower [slurm] time or --time in --slurm-args, or use a partition with a longer limit",
     ),
     (
         "QOSNotAllowed",
@@ -186,6 +196,7 @@ mod tests {
             "PartitionConfig",
             "BadConstraints",
             "AccountNotAllowed",
+            "PartitionTimeLimit",
             "QOSNotAllowed",
         ] {
             let (reason, fix) = t("PENDING", r).never_starts().unwrap();
@@ -194,9 +205,10 @@ mod tests {
         }
         let (_, fix) = t("PENDING", "PartitionConfig").never_starts().unwrap();
         assert!(fix.contains("cpus_per_task"), "{fix}");
+        let (_, fix) = t("PENDING", "PartitionTimeLimit").never_starts().unwrap();
+        assert!(fix.contains("[slurm] time"), "{fix}");
         // Transient, or cleared by Slurm itself: keep waiting.
         for r in [
-            "PartitionTimeLimit",
             "PartitionNodeLimit",
             "InvalidAccount",
             "InvalidQOS",
