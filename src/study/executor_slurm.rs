@@ -25,7 +25,7 @@
 //! - Job output: `STUDYDIR/slurm/<stage>-<task>.out`; the scripts: `STUDYDIR/slurm/<stage>.sh`.
 
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
-use super::slurm_fit::{check_cpus_fit, check_time_fits, partition};
+use super::slurm_fit::{check_cpus_fit, check_time_fits, extra_option, partition};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
 use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
 use crate::case::{Case, FlowEngine};
@@ -157,29 +157,70 @@ fn fail_items(rd: &RunDir, stage: Stage, why: &str) -> Result<()> {
     Ok(())
 }
 
-/// `--jobs` of a member's task of `stage`, as the script's words. Native engines run as many
+/// Whether a member's flow items run one at a time in its task. Native engines run as many
 /// items at once as the task has CPUs, each on its share. OpenFOAM's flow items run one at a
 /// time instead, each on all of them as MPI ranks (`decomposePar`, `mpirun -np CPUS simpleFoam
 /// -parallel`: the ranks of a worker are its share of the cores); with the task's CPUs as
 /// workers each solve would get one rank and run serially, side by side, and Slurm's memory
-/// request, sized for one solve, would not hold. LIGGGHTS stays one process (its one item gets
+/// request would have to hold that many solves. LIGGGHTS stays one process (its one item gets
 /// no ranks from `--jobs`): on the small beds of a study, two ranks ran each step several
 /// times slower, and a packing then depends on the rank count (docs/studies.md).
-fn task_jobs(stage: Stage, case: &Case, opts: &RunOptions) -> String {
-    let openfoam_flow =
-        stage == Stage::Flow && opts.flow.unwrap_or(case.flow.engine) != FlowEngine::Native;
-    if openfoam_flow {
+fn flow_one_at_a_time(case: &Case, opts: &RunOptions) -> bool {
+    opts.flow.unwrap_or(case.flow.engine) != FlowEngine::Native
+}
+
+/// `--jobs` of a member's task, as the script's words: the task's CPUs, or 1 for a flow
+/// stage ([`flow_one_at_a_time`]). `flow_case`: the member's case in the flow stage's
+/// script, `None` in the other stages', whose items run as many at once as the task has CPUs
+/// whatever the case.
+fn task_jobs(flow_case: Option<&Case>, opts: &RunOptions) -> String {
+    if flow_case.is_some_and(|c| flow_one_at_a_time(c, opts)) {
         "1".into()
     } else {
         "\"${SLURM_CPUS_PER_TASK:-1}\"".into()
     }
 }
 
-/// The batch script of one stage: task i runs member i.
+/// How many flow solves a member's flow task of `cpus` CPUs runs at once: one per CPU for
+/// the native solver, as many as it has items (degree × direction) at most, since `calsim
+/// run --jobs` gives each item its own worker and each solve its own grid and fields; one
+/// for OpenFOAM ([`flow_one_at_a_time`]).
+fn flow_solves_at_once(case: &Case, opts: &RunOptions, cpus: u32) -> usize {
+    if flow_one_at_a_time(case, opts) {
+        return 1;
+    }
+    let items = case.calendering.degrees_pct.len() * case.flow.directions.len();
+    (cpus as usize).min(items).max(1)
+}
+
+/// The memory a flow task needs, bytes: the largest over the members of one solve's
+/// estimate (`flow_memory_bytes`) times the solves that member's task runs at once
+/// (`cases[i]` is member i's case). 0 when no member has an estimate.
+fn flow_task_memory_bytes(members: &[Member], cases: &[Case], opts: &RunOptions, cpus: u32) -> f64 {
+    members
+        .iter()
+        .zip(cases)
+        .filter_map(|(m, c)| Some(m.flow_memory_bytes? * flow_solves_at_once(c, opts, cpus) as f64))
+        .fold(0.0, f64::max)
+}
+
+/// The CPUs of each task: `--cpus-per-task` / `-c` of `--slurm-args` (sbatch takes it last,
+/// and the task's `SLURM_CPUS_PER_TASK` follows it), else `[slurm] cpus_per_task`, else 1.
+fn task_cpus(settings: &SlurmSettings, extra: Option<&str>) -> u32 {
+    extra_option(extra, "cpus-per-task", 'c')
+        .and_then(|v| v.parse::<u32>().ok())
+        .or(settings.cpus_per_task)
+        .unwrap_or(1)
+        .max(1)
+}
+
+/// The batch script of one stage: task i runs member i. `flow_cases`: the members' cases,
+/// for the flow stage only (see [`task_jobs`]).
 fn write_script(
     study: &StudyDir,
     index: &StudyIndex,
     stage: Stage,
+    flow_cases: Option<&[Case]>,
     opts: &RunOptions,
 ) -> Result<PathBuf> {
     let exe = std::env::current_exe()
@@ -187,11 +228,10 @@ fn write_script(
     let root = std::fs::canonicalize(&study.root).map_err(|e| Error::io(&study.root, e))?;
     let q = |s: &str| format!("'{}'", s.replace('\'', r"'\''"));
     let members: Vec<String> = index.members.iter().map(|m| q(&m.dir)).collect();
-    let jobs = index
-        .members
-        .iter()
-        .map(|m| Ok(task_jobs(stage, &load_resolved(&study.member(m))?, opts)))
-        .collect::<Result<Vec<_>>>()?;
+    let jobs: Vec<String> = match flow_cases {
+        Some(cases) => cases.iter().map(|c| task_jobs(Some(c), opts)).collect(),
+        None => vec![task_jobs(None, opts); index.members.len()],
+    };
     let mut args = vec![
         "run".to_string(),
         "\"${members[$SLURM_ARRAY_TASK_ID]}\"".to_string(),
@@ -232,11 +272,12 @@ fn write_script(
     Ok(path)
 }
 
-/// `sbatch` arguments from the `[slurm]` table, the stage's memory estimate and `--slurm-args`.
+/// `sbatch` arguments from the `[slurm]` table, the flow task's memory estimate
+/// (`flow_task_bytes`, [`flow_task_memory_bytes`]; `None` for the other stages) and
+/// `--slurm-args`.
 fn sbatch_args(
     settings: &SlurmSettings,
-    stage: Stage,
-    members: &[Member],
+    flow_task_bytes: Option<f64>,
     extra: Option<&str>,
 ) -> Result<Vec<String>> {
     let mut a = Vec::new();
@@ -253,19 +294,15 @@ fn sbatch_args(
     a.push(format!("--cpus-per-task={cpus}"));
     match &settings.mem {
         Some(m) => a.push(format!("--mem={m}")),
-        None if stage == Stage::Flow => {
-            // The flow solve's estimate (with a quarter and 1 GiB to spare), so that a
-            // cluster's default memory per CPU does not kill it.
-            let peak = members
-                .iter()
-                .filter_map(|m| m.flow_memory_bytes)
-                .fold(0.0, f64::max);
+        None => {
+            // The estimate of the solves the task runs at once (with a quarter and 1 GiB to
+            // spare), so that a cluster's default memory per CPU does not kill it.
+            let peak = flow_task_bytes.unwrap_or(0.0);
             if peak > 0.0 {
                 let mib = (peak * 1.25 / (1u64 << 20) as f64).ceil() as u64 + 1024;
                 a.push(format!("--mem={mib}M"));
             }
         }
-        None => {}
     }
     if let Some(extra) = extra {
         a.extend(extra.split_whitespace().map(str::to_string));
@@ -281,7 +318,18 @@ fn submit(
     opts: &RunOptions,
     extra: Option<&str>,
 ) -> Result<ArrayRecord> {
-    let script = write_script(study, index, stage, opts)?;
+    // Only the flow stage's script and memory depend on the members' cases.
+    let flow_cases = if stage == Stage::Flow {
+        let cases = index
+            .members
+            .iter()
+            .map(|m| load_resolved(&study.member(m)))
+            .collect::<Result<Vec<Case>>>()?;
+        Some(cases)
+    } else {
+        None
+    };
+    let script = write_script(study, index, stage, flow_cases.as_deref(), opts)?;
     let out_pattern = study.slurm_dir().join(format!("{}-%a.out", stage.name()));
     let mut args = vec![
         "--parsable".to_string(),
@@ -292,7 +340,10 @@ fn submit(
     if let Some(a) = after {
         args.push(format!("--dependency=aftercorr:{a}"));
     }
-    args.extend(sbatch_args(&index.slurm, stage, &index.members, extra)?);
+    let flow_task_bytes = flow_cases.as_deref().map(|cases| {
+        flow_task_memory_bytes(&index.members, cases, opts, task_cpus(&index.slurm, extra))
+    });
+    args.extend(sbatch_args(&index.slurm, flow_task_bytes, extra)?);
     args.push(script.display().to_string());
     let text = run_cmd(Command::new("sbatch").args(&args), "sbatch")?;
     let job_id = text
@@ -503,17 +554,9 @@ mod tests {
             cpus_per_task: Some(4),
             account: Some("bat".into()),
         };
-        let m = Member {
-            dir: "r01".into(),
-            case: "c".into(),
-            realisation: 1,
-            seed: 1,
-            flow_memory_bytes: Some(2.0 * (1u64 << 30) as f64),
-        };
         let a = sbatch_args(
             &s,
-            Stage::Flow,
-            std::slice::from_ref(&m),
+            Some(2.0 * (1u64 << 30) as f64),
             Some("--qos=x  --nice=5"),
         )
         .unwrap();
@@ -529,7 +572,77 @@ mod tests {
                 "--nice=5"
             ]
         );
-        let a = sbatch_args(&s, Stage::Dem, &[m], None).unwrap();
+        let a = sbatch_args(&s, None, None).unwrap();
         assert!(!a.iter().any(|x| x.starts_with("--mem")), "{a:?}");
+        let own = SlurmSettings {
+            mem: Some("8G".into()),
+            ..s
+        };
+        let a = sbatch_args(&own, Some(1e12), None).unwrap();
+        assert!(a.contains(&"--mem=8G".to_string()), "{a:?}");
+    }
+
+    /// A member with `degrees` × `directions` flow items and a one-solve estimate of `gib`.
+    fn member_case(degrees: &[f64], directions: usize, gib: f64) -> (Member, Case) {
+        let mut case = crate::case::presets::preset_case("demo").unwrap();
+        case.calendering.degrees_pct = degrees.to_vec();
+        case.flow.directions = crate::model::Axis::ALL[..directions].to_vec();
+        case.flow.engine = FlowEngine::Native;
+        let m = Member {
+            dir: "r01".into(),
+            case: "c".into(),
+            realisation: 1,
+            seed: 1,
+            flow_memory_bytes: Some(gib * (1u64 << 30) as f64),
+        };
+        (m, case)
+    }
+
+    #[test]
+    fn flow_memory_covers_the_solves_a_task_runs_at_once() {
+        let opts = RunOptions::default();
+        let gib = (1u64 << 30) as f64;
+        // Native: one solve per CPU, at most one per item (2 degrees × 1 direction here).
+        let (m, c) = member_case(&[0.0, 30.0], 1, 2.0);
+        assert_eq!(flow_solves_at_once(&c, &opts, 1), 1);
+        assert_eq!(flow_solves_at_once(&c, &opts, 2), 2);
+        assert_eq!(
+            flow_solves_at_once(&c, &opts, 8),
+            2,
+            "no more than its items"
+        );
+        let one =
+            flow_task_memory_bytes(std::slice::from_ref(&m), std::slice::from_ref(&c), &opts, 1);
+        let four =
+            flow_task_memory_bytes(std::slice::from_ref(&m), std::slice::from_ref(&c), &opts, 4);
+        assert_eq!(one, 2.0 * gib);
+        assert_eq!(four, 2.0 * one, "both items at once");
+        // The largest member's task decides; OpenFOAM runs one solve at a time.
+        let (big, big_case) = member_case(&[0.0, 10.0, 20.0, 30.0], 3, 1.0);
+        let both = [m.clone(), big.clone()];
+        assert_eq!(
+            flow_task_memory_bytes(&both, &[c.clone(), big_case.clone()], &opts, 8),
+            8.0 * gib,
+            "8 of its 12 items at once, 1 GiB each, above the other's 2 × 2 GiB"
+        );
+        let foam = RunOptions {
+            flow: Some(FlowEngine::Openfoam),
+            ..RunOptions::default()
+        };
+        assert_eq!(flow_solves_at_once(&big_case, &foam, 8), 1);
+        assert_eq!(task_jobs(Some(&big_case), &foam), "1");
+        assert_eq!(
+            task_jobs(Some(&big_case), &opts),
+            "\"${SLURM_CPUS_PER_TASK:-1}\""
+        );
+        assert_eq!(task_jobs(None, &foam), "\"${SLURM_CPUS_PER_TASK:-1}\"");
+        // The task's CPUs: --slurm-args wins over the table.
+        let s = SlurmSettings {
+            cpus_per_task: Some(4),
+            ..Default::default()
+        };
+        assert_eq!(task_cpus(&s, None), 4);
+        assert_eq!(task_cpus(&s, Some("-c 2")), 2);
+        assert_eq!(task_cpus(&SlurmSettings::default(), None), 1);
     }
 }
