@@ -27,7 +27,7 @@
 use super::index::{Member, SlurmSettings, StudyDir, StudyIndex};
 use super::slurm_fit::{check_cpus_fit, check_time_fits, extra_option, partition};
 use super::slurm_jobs::{ArrayRecord, JobsFile};
-use super::slurm_queue::{query_array, DEPENDENCY_NEVER_SATISFIED};
+use super::slurm_queue::query_array;
 use crate::case::{Case, FlowEngine};
 use crate::engine::tools::which;
 use crate::workflow::lock::RunLock;
@@ -472,7 +472,7 @@ pub fn run_slurm(
                 if cancelled.contains(&(k, i)) {
                     continue;
                 }
-                if t.state == "PENDING" && t.reason == DEPENDENCY_NEVER_SATISFIED {
+                if t.dependency_never_satisfied() {
                     let before = k.checked_sub(1).map(|j| &arrays[j]);
                     let why = match before {
                         Some(b) => format!("cancelled: the {} job {}_{i} of this member did not complete (see {}), so this stage never starts", b.stage.name(), b.job_id, study.slurm_dir().join(format!("{}-{i}.out", b.stage.name())).display()),

@@ -3,7 +3,8 @@
 //!
 //! - [`TaskState`]: the state and reason squeue prints for one array task, whether it has
 //!   ended ([`TaskState::finished`]) and completed ([`TaskState::ok`]), and whether Slurm will
-//!   ever start it ([`TaskState::never_starts`], from the reasons in [`NEVER_STARTS`]).
+//!   ever start it ([`TaskState::never_starts`], from the reasons in [`NEVER_STARTS`]; a
+//!   failed dependency apart, [`TaskState::dependency_never_satisfied`]).
 //! - [`query_array`]: the states of every task of one array (`squeue -h -r -t all -j ID`;
 //!   `-t all` keeps ended tasks while `MinJobAge` holds them, `-r` gives one line per task).
 //! - [`parse_squeue`]: the parsing of its `%F|%K|%T|%r` lines, apart so it is tested without Slurm.
@@ -116,6 +117,12 @@ impl TaskState {
         }
         let reason = self.reason.trim();
         NEVER_STARTS.iter().copied().find(|(r, _)| *r == reason)
+    }
+
+    /// A pending task whose dependency failed ([`DEPENDENCY_NEVER_SATISFIED`]): it never
+    /// starts either, but its fix lies in the stage before.
+    pub fn dependency_never_satisfied(&self) -> bool {
+        self.state == "PENDING" && self.reason.trim() == DEPENDENCY_NEVER_SATISFIED
     }
 
     /// The reason, unless squeue printed none (it prints `None` for most running and ended tasks).
@@ -232,6 +239,13 @@ mod tests {
         }
         // Once cancelled, squeue keeps the reason; the task has ended, not pending.
         assert_eq!(t("CANCELLED", "PartitionConfig").never_starts(), None);
+        // A failed dependency: apart from the reasons above, and only while pending.
+        assert!(t("PENDING", DEPENDENCY_NEVER_SATISFIED).dependency_never_satisfied());
+        assert!(t("PENDING", " DependencyNeverSatisfied ").dependency_never_satisfied());
+        assert!(!t("CANCELLED", DEPENDENCY_NEVER_SATISFIED).dependency_never_satisfied());
+        for r in ["Dependency", "PartitionConfig", "None", ""] {
+            assert!(!t("PENDING", r).dependency_never_satisfied(), "{r}");
+        }
         assert!(t("PENDING", " BadConstraints ").never_starts().is_some());
     }
 
