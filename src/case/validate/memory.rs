@@ -33,9 +33,14 @@ pub fn estimated_flow_memory_bytes(case: &Case) -> Option<f64> {
 /// when the inputs are not valid numbers, or when the memory cannot be read.
 /// `calsim run` refuses a case that fails this before its first stage.
 pub fn grid_exceeds_this_machine(case: &Case) -> Option<GridTooLarge> {
-    let voxels = estimated_voxels(case)?;
+    voxels_exceed_this_machine(estimated_voxels(case)?, case.pore.voxel_size_um)
+}
+
+/// `voxels` at voxel size `voxel_um` against this machine's memory: `None` when they fit or
+/// the memory cannot be read.
+fn voxels_exceed_this_machine(voxels: f64, voxel_um: f64) -> Option<GridTooLarge> {
     let total = physical_memory_bytes()? as f64;
-    check_grid_voxels(voxels, case.pore.voxel_size_um, total).err()
+    check_grid_voxels(voxels, voxel_um, total).err()
 }
 
 /// `pore.voxel_size_um`: the estimated grid against any machine (error) and this one (warning).
@@ -43,7 +48,7 @@ pub(super) fn check_grid_memory(c: &mut Checker, case: &Case) {
     let v = case.pore.voxel_size_um;
     // Only on an otherwise valid case: the estimate samples the particle set. Beyond any
     // machine's memory is an error; beyond this one's a warning (the run may go elsewhere;
-    // `calsim run` refuses it on a machine it does not fit).
+    // `calsim run` refuses it on a machine it does not fit). One estimate serves both.
     let valid_so_far = !c.has_errors();
     if let Some(voxels) = valid_so_far.then(|| estimated_voxels(case)).flatten() {
         let any_machine = MAX_GRID_VOXELS * FLOW_BYTES_PER_VOXEL;
@@ -53,7 +58,7 @@ pub(super) fn check_grid_memory(c: &mut Checker, case: &Case) {
                 fmt_num(v),
                 e.describe("the largest grid calsim accepts,"),
             );
-        } else if let Some(e) = grid_exceeds_this_machine(case) {
+        } else if let Some(e) = voxels_exceed_this_machine(voxels, v) {
             c.warn(
                 "pore.voxel_size_um",
                 fmt_num(v),
