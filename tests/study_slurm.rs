@@ -24,6 +24,7 @@ mod common;
 use common::*;
 
 use calsim::engine::tools::require_or_skip;
+use calsim::study::slurm_queue::NEVER_STARTS;
 use calsim::study::slurm_time::{parse_slurm_time, SlurmTime};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -680,8 +681,8 @@ fn slurm_task_larger_than_any_node_is_refused_or_cancelled() {
 /// time limit (`scripts/start-slurm.sh` gives it one): with `sinfo` on PATH, `calsim run`
 /// refuses it before submitting (exit 2, naming the field, the time and the limit); with only
 /// sbatch, squeue and scancel on PATH, Slurm accepts the tasks and shows them
-/// `PENDING(PartitionTimeLimit)`, and the executor cancels them (exit 1, `failure.json`
-/// naming the reason and the fix). Each within 60 s.
+/// `PENDING(PartitionTimeLimit)` (or `PartitionConfig`, see below), and the executor cancels
+/// them (exit 1, `failure.json` naming the reason and the fix). Each within 60 s.
 #[test]
 fn slurm_task_longer_than_the_partition_limit_is_refused_or_cancelled() {
     let test = "slurm_task_longer_than_the_partition_limit_is_refused_or_cancelled";
@@ -745,15 +746,28 @@ fn slurm_task_longer_than_the_partition_limit_is_refused_or_cancelled() {
     );
     let _cancel = CancelOnDrop(job_ids(d, "long"));
     assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    // Slurm 22.05 shows PartitionTimeLimit, or PartitionConfig when its scheduler has tried
+    // the task while other jobs ran (measured): both are final, both fixes name the time.
     let dem = std::fs::read_to_string(d.join("long/demo/r01/dem/failure.json")).unwrap();
+    let dem: serde_json::Value = serde_json::from_str(&dem).unwrap();
+    let dem = dem["error"].as_str().unwrap_or_default();
+    let reason = ["PartitionTimeLimit", "PartitionConfig"]
+        .into_iter()
+        .find(|r| dem.contains(&format!("dem task {}_0: {r}", job_ids(d, "long")[0])));
+    let fix = NEVER_STARTS
+        .iter()
+        .find(|(r, _)| Some(*r) == reason)
+        .map(|(_, fix)| *fix)
+        .unwrap_or_else(|| panic!("neither reason: {dem}"));
     assert!(
-        dem.contains("Slurm will never start the dem task")
-            && dem.contains("PartitionTimeLimit")
-            && dem.contains("[slurm] time"),
+        dem.contains("Slurm will never start") && dem.contains(fix) && fix.contains("time"),
         "{dem}"
     );
     let flow = std::fs::read_to_string(d.join("long/demo/r02/flow/30/z/failure.json")).unwrap();
-    assert!(flow.contains("never starts (PartitionTimeLimit)"), "{flow}");
+    assert!(
+        flow.contains(&format!("never starts ({})", reason.unwrap_or_default())),
+        "{flow}"
+    );
 }
 
 /// No Slurm needed: stand-ins for sbatch, squeue and scancel. The DEM array completes; member

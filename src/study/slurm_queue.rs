@@ -33,7 +33,8 @@ pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
 ///   count, such as more CPUs than the partition's nodes have (measured here:
 ///   `--cpus-per-task=3` on a 2-CPU node), a root-only or group-restricted partition; and
 ///   node_scheduler.c says a job with it "can not be initiated until the partition's
-///   configuration changes".
+///   configuration changes". Measured here too: a task whose `--time` is above MaxTime,
+///   pending while other jobs ran on the node, showed it instead of `PartitionTimeLimit`.
 /// - `BadConstraints` ("never expected to be runnable"): job_scheduler.c sets it, and holds
 ///   the job, when select_nodes() answers that the request "can never be satisfied" by any
 ///   node (CPUs, memory, features).
@@ -57,7 +58,7 @@ pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
 pub const NEVER_STARTS: &[(&str, &str)] = &[
     (
         "PartitionConfig",
-        "the task asks for more than the partition allows, such as more CPUs than any of its nodes has, or the partition does not admit this user: lower [slurm] cpus_per_task / mem, or use another partition",
+        "the task asks for more than the partition allows, such as more CPUs than any of its nodes has or a longer time than its limit, or the partition does not admit this user: lower [slurm] cpus_per_task / mem / time, or use another partition",
     ),
     (
         "BadConstraints",
