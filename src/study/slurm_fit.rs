@@ -167,15 +167,16 @@ pub fn check_cpus_fit(study: &StudyDir, index: &StudyIndex, extra: Option<&str>)
 /// (`[slurm] time`, or `--time` / `-t` in `--slurm-args`, which sbatch takes last). Passes
 /// whenever that cannot be known.
 pub fn check_time_fits(study: &StudyDir, index: &StudyIndex, extra: Option<&str>) -> Result<()> {
-    check_time_against(study, index, extra, sinfo("%P|%l").as_deref())
+    check_time_against(study, index, extra, || sinfo("%P|%l"))
 }
 
-/// [`check_time_fits`] against the lines `sinfo -h -o "%P|%l"` printed (`None`: no answer).
+/// [`check_time_fits`] against the lines `sinfo -h -o "%P|%l"` prints (`None`: no answer),
+/// asked only when the tasks ask for a time.
 fn check_time_against(
     study: &StudyDir,
     index: &StudyIndex,
     extra: Option<&str>,
-    sinfo_lines: Option<&str>,
+    sinfo_lines: impl FnOnce() -> Option<String>,
 ) -> Result<()> {
     let (asked, field, fix) = match extra_option(extra, "time", 't') {
         Some(v) => (
@@ -201,7 +202,7 @@ fn check_time_against(
         return Ok(());
     };
     let part = partition(&index.slurm, extra);
-    let Some(limit) = sinfo_lines.and_then(|t| parse_sinfo_time_limit(t, part)) else {
+    let Some(limit) = sinfo_lines().and_then(|t| parse_sinfo_time_limit(&t, part)) else {
         return Ok(());
     };
     if requested.exceeds(limit) != Some(true) {
@@ -292,8 +293,12 @@ mod tests {
     #[test]
     fn a_time_above_the_partition_limit_is_refused() {
         let sinfo = "debug*|1-00:00:00\nlong|7-00:00:00\nfree|infinite\n";
+        let given = |t: &str| {
+            let t = t.to_string();
+            move || Some(t)
+        };
         let (d, i) = study_asking(Some("2-00:00:00"), None);
-        let e = check_time_against(&d, &i, None, Some(sinfo)).unwrap_err();
+        let e = check_time_against(&d, &i, None, given(sinfo)).unwrap_err();
         assert_eq!(e.exit_code(), 2);
         let m = e.to_string();
         for part in [
@@ -307,30 +312,34 @@ mod tests {
             assert!(m.contains(part), "{part}: {m}");
         }
         // --slurm-args wins over the table, both ways.
-        let e = check_time_against(&d, &i, Some("--qos=x -t infinite"), Some(sinfo)).unwrap_err();
+        let e = check_time_against(&d, &i, Some("--qos=x -t infinite"), given(sinfo)).unwrap_err();
         assert!(
             e.to_string().contains("--slurm-args --time=infinite")
                 && e.to_string().contains("lower --time in --slurm-args"),
             "{e}"
         );
-        assert!(check_time_against(&d, &i, Some("--time=23:59:59"), Some(sinfo)).is_ok());
+        assert!(check_time_against(&d, &i, Some("--time=23:59:59"), given(sinfo)).is_ok());
         // Within the limit, another partition's, or not to be known: passes.
         let (d, i) = study_asking(Some("1-00:00:00"), None);
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        assert!(check_time_against(&d, &i, None, given(sinfo)).is_ok());
         let (d, i) = study_asking(Some("2-00:00:00"), Some("long"));
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
-        let e = check_time_against(&d, &i, Some("-p debug"), Some(sinfo)).unwrap_err();
+        assert!(check_time_against(&d, &i, None, given(sinfo)).is_ok());
+        let e = check_time_against(&d, &i, Some("-p debug"), given(sinfo)).unwrap_err();
         assert!(e.to_string().contains("partition debug allows"), "{e}");
         let (d, i) = study_asking(Some("100-00"), Some("free"));
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        assert!(check_time_against(&d, &i, None, given(sinfo)).is_ok());
         let (d, i) = study_asking(Some("2-00:00:00"), Some("nope"));
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        assert!(check_time_against(&d, &i, None, given(sinfo)).is_ok());
         let (d, i) = study_asking(Some("2-00:00:00"), None);
-        assert!(check_time_against(&d, &i, None, None).is_ok(), "no sinfo");
-        assert!(check_time_against(&d, &i, None, Some("debug*|soon\n")).is_ok());
+        assert!(
+            check_time_against(&d, &i, None, || None).is_ok(),
+            "no sinfo"
+        );
+        assert!(check_time_against(&d, &i, None, given("debug*|soon\n")).is_ok());
         let (d, i) = study_asking(Some("two days"), None);
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        assert!(check_time_against(&d, &i, None, given(sinfo)).is_ok());
         let (d, i) = study_asking(None, None);
-        assert!(check_time_against(&d, &i, None, Some(sinfo)).is_ok());
+        let not_asked = || -> Option<String> { unreachable!("no time asked: sinfo is not run") };
+        assert!(check_time_against(&d, &i, None, not_asked).is_ok());
     }
 }
