@@ -3,7 +3,8 @@
 //!
 //! - [`TaskState`]: the state and reason squeue prints for one array task, whether it has
 //!   ended ([`TaskState::finished`]) and completed ([`TaskState::ok`]), and whether Slurm will
-//!   ever start it ([`TaskState::never_starts`], from the reasons in [`NEVER_STARTS`]).
+//!   ever start it ([`TaskState::never_starts`], from the reasons in [`NEVER_STARTS`]; a
+//!   failed dependency apart, [`TaskState::dependency_never_satisfied`]).
 //! - [`query_array`]: the states of every task of one array (`squeue -h -r -t all -j ID`;
 //!   `-t all` keeps ended tasks while `MinJobAge` holds them, `-r` gives one line per task).
 //! - [`parse_squeue`]: the parsing of its `%F|%K|%T|%r` lines, apart so it is tested without Slurm.
@@ -32,17 +33,24 @@ pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
 ///   count, such as more CPUs than the partition's nodes have (measured here:
 ///   `--cpus-per-task=3` on a 2-CPU node), a root-only or group-restricted partition; and
 ///   node_scheduler.c says a job with it "can not be initiated until the partition's
-///   configuration changes".
+///   configuration changes". Measured here too: a task whose `--time` is above MaxTime,
+///   pending while other jobs ran on the node, showed it instead of `PartitionTimeLimit`.
 /// - `BadConstraints` ("never expected to be runnable"): job_scheduler.c sets it, and holds
 ///   the job, when select_nodes() answers that the request "can never be satisfied" by any
 ///   node (CPUs, memory, features).
 /// - `AccountNotAllowed`, `QOSNotAllowed`: partition_mgr.c sets them when the partition's
 ///   AllowAccounts / DenyAccounts or AllowQos / DenyQos refuse the job's account or QOS.
+/// - `PartitionTimeLimit`: _part_access_check() gives it for a `--time` above the
+///   partition's MaxTime (without `EnforcePartLimits`, which would refuse it at submit).
+///   [`super::slurm_fit`] refuses such a study before submitting when sinfo answers, so a
+///   task pends with it when sinfo could not be asked, or when the site lowered MaxTime
+///   after the submit. That may clear if the site raises it again, but nothing says when;
+///   a cancelled stage is submitted again by the next `calsim run` of the study, so
+///   cancelling costs a re-run, while waiting could cost for ever.
 ///
 /// Left out on purpose, because they clear without anyone touching the job:
-/// `PartitionTimeLimit` and `PartitionNodeLimit` (against the partition's *current* limits:
-/// sites lower MaxTime before a maintenance, and the node limit also stands for DOWN or
-/// DRAINED nodes); `InvalidAccount` and `InvalidQOS` (Slurm looks the association and QOS
+/// `PartitionNodeLimit` (the node limit also stands for DOWN or DRAINED nodes);
+/// `InvalidAccount` and `InvalidQOS` (Slurm looks the association and QOS
 /// up again on every scheduling pass and clears them, e.g. once slurmctld has reached the
 /// accounting database after a restart); every `QOS*`/`Assoc*` limit (usage and running
 /// jobs change); holds, `Resources`, `Priority`, `Dependency`, `BeginTime`,
@@ -50,7 +58,7 @@ pub const DEPENDENCY_NEVER_SATISFIED: &str = "DependencyNeverSatisfied";
 pub const NEVER_STARTS: &[(&str, &str)] = &[
     (
         "PartitionConfig",
-        "the task asks for more than the partition allows, such as more CPUs than any of its nodes has, or the partition does not admit this user: lower [slurm] cpus_per_task / mem, or use another partition",
+        "the task asks for more than the partition allows, such as more CPUs than any of its nodes has or a longer time than its limit, or the partition does not admit this user: lower [slurm] cpus_per_task / mem / time, or use another partition",
     ),
     (
         "BadConstraints",
@@ -59,6 +67,10 @@ pub const NEVER_STARTS: &[(&str, &str)] = &[
     (
         "AccountNotAllowed",
         "the partition does not admit the task's account: change [slurm] account, or use another partition",
+    ),
+    (
+        "PartitionTimeLimit",
+        "the task's time is longer than the partition's limit (sinfo -o \"%P %l\" shows it): lower [slurm] time or --time in --slurm-args, or use a partition with a longer limit",
     ),
     (
         "QOSNotAllowed",
@@ -106,6 +118,12 @@ impl TaskState {
         }
         let reason = self.reason.trim();
         NEVER_STARTS.iter().copied().find(|(r, _)| *r == reason)
+    }
+
+    /// A pending task whose dependency failed ([`DEPENDENCY_NEVER_SATISFIED`]): it never
+    /// starts either, but its fix lies in the stage before.
+    pub fn dependency_never_satisfied(&self) -> bool {
+        self.state == "PENDING" && self.reason.trim() == DEPENDENCY_NEVER_SATISFIED
     }
 
     /// The reason, unless squeue printed none (it prints `None` for most running and ended tasks).
@@ -186,6 +204,7 @@ mod tests {
             "PartitionConfig",
             "BadConstraints",
             "AccountNotAllowed",
+            "PartitionTimeLimit",
             "QOSNotAllowed",
         ] {
             let (reason, fix) = t("PENDING", r).never_starts().unwrap();
@@ -194,9 +213,10 @@ mod tests {
         }
         let (_, fix) = t("PENDING", "PartitionConfig").never_starts().unwrap();
         assert!(fix.contains("cpus_per_task"), "{fix}");
+        let (_, fix) = t("PENDING", "PartitionTimeLimit").never_starts().unwrap();
+        assert!(fix.contains("[slurm] time"), "{fix}");
         // Transient, or cleared by Slurm itself: keep waiting.
         for r in [
-            "PartitionTimeLimit",
             "PartitionNodeLimit",
             "InvalidAccount",
             "InvalidQOS",
@@ -220,6 +240,13 @@ mod tests {
         }
         // Once cancelled, squeue keeps the reason; the task has ended, not pending.
         assert_eq!(t("CANCELLED", "PartitionConfig").never_starts(), None);
+        // A failed dependency: apart from the reasons above, and only while pending.
+        assert!(t("PENDING", DEPENDENCY_NEVER_SATISFIED).dependency_never_satisfied());
+        assert!(t("PENDING", " DependencyNeverSatisfied ").dependency_never_satisfied());
+        assert!(!t("CANCELLED", DEPENDENCY_NEVER_SATISFIED).dependency_never_satisfied());
+        for r in ["Dependency", "PartitionConfig", "None", ""] {
+            assert!(!t("PENDING", r).dependency_never_satisfied(), "{r}");
+        }
         assert!(t("PENDING", " BadConstraints ").never_starts().is_some());
     }
 
