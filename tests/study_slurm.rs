@@ -386,11 +386,13 @@ fn status_shows_each_items_slurm_task_pending_then_completed() {
     let pending = loop {
         let st = status_json(d, "held");
         let items = slurm_of_items(&st);
-        let flow_waits = items
+        // Both released stages, not only the flow: right after `scontrol release` the pore
+        // tasks may show no reason until slurmctld's next scheduling pass sets Dependency.
+        let released_wait = items
             .iter()
-            .filter(|(_, s, _, _)| s == "flow")
+            .filter(|(_, s, _, _)| s != "dem")
             .all(|(_, _, _, v)| v["reason"] == "Dependency");
-        if flow_waits {
+        if released_wait {
             break items;
         }
         assert!(
